@@ -1,0 +1,16 @@
+"""Mobile bases: how the root of a URDF is attached to the world.
+
+A base kind says which Pinocchio root joint is added in code and how the base's
+configuration maps to the coordinates the controller tracks.  Kinds:
+
+- ``"planar"``: Pinocchio's planar joint (x, y, yaw), fully actuated (holonomic / omni base).
+- ``"fixed"``: the URDF root is welded to the world (an arm on a bench).
+"""
+
+from __future__ import annotations
+
+from .base import Base, base_from_kind, BASE_KINDS
+from .fixed import FixedBase
+from .planar import PlanarBase
+
+__all__ = ["BASE_KINDS", "Base", "FixedBase", "PlanarBase", "base_from_kind"]

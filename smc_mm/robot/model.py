@@ -1,0 +1,277 @@
+r"""Robot model: a URDF, a base kind and an end-effector frame, on top of Pinocchio.
+
+This is the only layer besides the viewer that touches Pinocchio.  It gives the coupled
+base-arm dynamics
+
+.. math:: M(q)\,\dot v + h(q, v) = \tau,
+
+with :math:`M` from CRBA, :math:`h` (Coriolis, centrifugal, gravity) from RNEA
+(``nonLinearEffects``) and forward dynamics from ABA, plus the kinematics of one frame.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..bases import Base, base_from_kind
+from ..errors import ConfigError, FrameError, UrdfError
+from ..resources import packaged_urdf
+from .coordinates import CoordinateMap
+from .variant import ModelVariant
+
+__all__ = ["RobotModel"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _load_pinocchio_model(urdf_path: Path, base: Base):
+    if not urdf_path.is_file():
+        raise UrdfError(f"URDF file not found: {urdf_path}")
+    root = base.root_joint()
+    try:
+        if root is None:
+            return pin.buildModelFromUrdf(str(urdf_path))
+        return pin.buildModelFromUrdf(str(urdf_path), root)
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long text
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UrdfError(f"cannot parse URDF {urdf_path}: {first}") from None
+
+
+def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
+    for jid in range(1, model.njoints):
+        name = model.names[jid]
+        default = 1.0 if name == "root_joint" else variant.mass_scale
+        scale = variant.joint_mass_scale.get(name, default)
+        if scale != 1.0:
+            inertia = model.inertias[jid]
+            model.inertias[jid] = pin.Inertia(
+                inertia.mass * scale, inertia.lever.copy(), inertia.inertia * scale
+            )
+    if variant.payload_mass > 0.0:
+        frame = model.frames[ee_frame_id]
+        r = variant.payload_radius
+        payload = pin.Inertia(
+            variant.payload_mass, np.zeros(3), np.eye(3) * 0.4 * variant.payload_mass * r * r
+        )
+        model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + frame.placement.act(
+            payload
+        )
+    unknown = set(variant.joint_mass_scale) - set(model.names[1:])
+    if unknown:
+        raise ConfigError(
+            f"joint_mass_scale names unknown joint(s) {sorted(unknown)}; "
+            f"joints: {', '.join(model.names[1:])}"
+        )
+
+
+class RobotModel:
+    """A mobile manipulator (or fixed arm) built from a URDF.
+
+    Args:
+        urdf: Path of the URDF file (default: the paper's ``mm2link.urdf``).
+        base: Base kind (``"planar"`` or ``"fixed"``) or a :class:`smc_mm.bases.Base`.
+        ee_frame: Name of the end-effector frame.
+        variant: Mass scaling and payload (the true plant versus a nominal model).
+
+    Attributes:
+        model: The Pinocchio model.
+        data: Its preallocated data, reused by every call (not thread-safe; build one
+            ``RobotModel`` per worker).
+        coords: Maps between (q, v) and the tracked coordinates (see
+            :mod:`smc_mm.robot.coordinates`).
+        coordinate_names: One name per velocity entry (base coordinates, then joint names).
+        ee_frame_id: Pinocchio index of the end-effector frame.
+
+    Raises:
+        UrdfError: the URDF is missing or malformed.
+        FrameError: ``ee_frame`` is not a frame of the model (the message lists the frames).
+        ConfigError: unknown base kind, unsupported joint, invalid variant.
+    """
+
+    def __init__(
+        self,
+        urdf: str | Path | None = None,
+        base: str | Base = "planar",
+        ee_frame: str = "ee",
+        variant: ModelVariant | None = None,
+    ) -> None:
+        self.urdf_path = Path(urdf) if urdf is not None else packaged_urdf()
+        self.base = base_from_kind(base) if isinstance(base, str) else base
+        self.variant = variant if variant is not None else ModelVariant()
+        self.model = _load_pinocchio_model(self.urdf_path, self.base)
+        self.ee_frame = ee_frame
+        if not self.model.existFrame(ee_frame):
+            names = [f.name for f in self.model.frames if f.name != "universe"]
+            raise FrameError(f"unknown frame {ee_frame!r}; frames: {', '.join(names)}")
+        self.ee_frame_id = self.model.getFrameId(ee_frame)
+        _apply_variant(self.model, self.variant, self.ee_frame_id)
+        self.data = self.model.createData()
+        self.coords = CoordinateMap.from_model(self.model)
+        names: list[str] = []
+        for jid in range(1, self.model.njoints):
+            j = self.model.joints[jid]
+            if self.model.names[jid] == "root_joint" and j.nv == self.base.nv:
+                names += list(self.base.coordinate_names)
+            elif j.nv == 1:
+                names.append(self.model.names[jid])
+            else:
+                names += [f"{self.model.names[jid]}_{i}" for i in range(j.nv)]
+        self.coordinate_names: tuple[str, ...] = tuple(names)
+
+    # -- construction helpers ----------------------------------------------------------
+    def with_variant(self, variant: ModelVariant) -> RobotModel:
+        """The same URDF, base and frame with another mass variant (e.g. the true plant)."""
+        return RobotModel(self.urdf_path, self.base, self.ee_frame, variant)
+
+    def describe(self) -> dict:
+        """Plain data that rebuilds this model (stored in result files)."""
+        return {
+            "urdf": str(self.urdf_path),
+            "base": self.base.kind,
+            "ee_frame": self.ee_frame,
+            "variant": {
+                "mass_scale": self.variant.mass_scale,
+                "joint_mass_scale": dict(self.variant.joint_mass_scale),
+                "payload_mass": self.variant.payload_mass,
+                "payload_radius": self.variant.payload_radius,
+            },
+        }
+
+    @classmethod
+    def from_description(cls, desc: dict) -> RobotModel:
+        """Inverse of :meth:`describe`."""
+        return cls(desc["urdf"], desc["base"], desc["ee_frame"], ModelVariant(**desc["variant"]))
+
+    # -- sizes and index maps ----------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        """Configuration size."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Velocity size (number of tracked and actuated coordinates)."""
+        return self.model.nv
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Names of all frames of the model."""
+        return tuple(f.name for f in self.model.frames)
+
+    @property
+    def arm_joint_names(self) -> tuple[str, ...]:
+        """Names of the non-root joints (the arm's actuated joints)."""
+        return tuple(n for n in self.model.names[1:] if n != "root_joint")
+
+    @property
+    def base_v_index(self) -> np.ndarray:
+        """v indices of the base coordinates (empty for a fixed base)."""
+        return np.arange(self.base.nv, dtype=np.intp)
+
+    @property
+    def arm_v_index(self) -> np.ndarray:
+        """v indices of the arm joints."""
+        return np.arange(self.base.nv, self.nv, dtype=np.intp)
+
+    def joint_q_index(self, name: str) -> int:
+        """First q index of a joint."""
+        return self.model.joints[self._joint_id(name)].idx_q
+
+    def joint_v_index(self, name: str) -> int:
+        """First v index of a joint."""
+        return self.model.joints[self._joint_id(name)].idx_v
+
+    def _joint_id(self, name: str) -> int:
+        if not self.model.existJointName(name):
+            raise ConfigError(f"unknown joint {name!r}; joints: {', '.join(self.model.names[1:])}")
+        return self.model.getJointId(name)
+
+    def frame_id(self, name: str) -> int:
+        """Index of a frame by name (FrameError listing the frames if unknown)."""
+        if not self.model.existFrame(name):
+            names = [f.name for f in self.model.frames if f.name != "universe"]
+            raise FrameError(f"unknown frame {name!r}; frames: {', '.join(names)}")
+        return self.model.getFrameId(name)
+
+    # -- manifold ------------------------------------------------------------------------
+    def neutral(self) -> np.ndarray:
+        """Neutral configuration."""
+        return pin.neutral(self.model)
+
+    def integrate(self, q: np.ndarray, dv: np.ndarray) -> np.ndarray:
+        """q (+) dv on the configuration manifold (``pin.integrate``)."""
+        return pin.integrate(self.model, q, dv)
+
+    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """Tangent vector dv with q0 (+) dv = q1 (``pin.difference``)."""
+        return pin.difference(self.model, q0, q1)
+
+    # -- dynamics ----------------------------------------------------------------------
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space inertia matrix M(q) [kg, kg m, kg m^2] (CRBA, symmetrised copy)."""
+        pin.crba(self.model, self.data, q)
+        M = self.data.M
+        return np.triu(M) + np.triu(M, 1).T
+
+    def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Bias forces h(q, v) = C(q, v) v + g(q) [N or N m] (RNEA with zero acceleration)."""
+        return pin.nonLinearEffects(self.model, self.data, q, v).copy()
+
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """tau = M(q) a + h(q, v) (RNEA)."""
+        return pin.rnea(self.model, self.data, q, v, a).copy()
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """dv/dt = M(q)^-1 (tau - h(q, v)) (ABA)."""
+        return pin.aba(self.model, self.data, q, v, tau).copy()
+
+    # -- end-effector kinematics ---------------------------------------------------------
+    def frame_position(self, q: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """World position [m] of a frame (default: the end effector)."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, fid).translation.copy()
+
+    def frame_positions(self, qs: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """World positions [m], shape (N, 3), of a frame along configurations qs (N, nq)."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        out = np.empty((len(qs), 3))
+        for i, q in enumerate(qs):
+            pin.forwardKinematics(self.model, self.data, q)
+            out[i] = pin.updateFramePlacement(self.model, self.data, fid).translation
+        return out
+
+    def frame_velocity(self, q: np.ndarray, v: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """World-aligned linear velocity [m/s] of a frame's origin."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        pin.forwardKinematics(self.model, self.data, q, v)
+        return pin.getFrameVelocity(self.model, self.data, fid, _LWA).linear.copy()
+
+    def frame_acceleration(
+        self, q: np.ndarray, v: np.ndarray, a: np.ndarray, frame: str | None = None
+    ) -> np.ndarray:
+        """World-aligned classical linear acceleration [m/s^2] of a frame's origin."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        pin.forwardKinematics(self.model, self.data, q, v, a)
+        return pin.getFrameClassicalAcceleration(self.model, self.data, fid, _LWA).linear.copy()
+
+    def frame_jacobian(self, q: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """6 x nv world-aligned Jacobian of a frame (rows: linear, then angular)."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        return pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA).copy()
+
+    def frame_jacobian_dot(self, q: np.ndarray, v: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """Time derivative dJ/dt (6 x nv) of :meth:`frame_jacobian` along velocity v."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        pin.computeJointJacobiansTimeVariation(self.model, self.data, q, v)
+        pin.updateFramePlacements(self.model, self.data)
+        return pin.getFrameJacobianTimeVariation(self.model, self.data, fid, _LWA).copy()
+
+    def __repr__(self) -> str:
+        return (
+            f"RobotModel(urdf={str(self.urdf_path)!r}, base={self.base.kind!r}, "
+            f"ee_frame={self.ee_frame!r}, nq={self.nq}, nv={self.nv})"
+        )

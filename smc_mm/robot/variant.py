@@ -1,0 +1,60 @@
+"""Model variants: the controller's nominal model versus the true plant.
+
+Both are built from the same URDF; a variant scales link inertias and may hang a payload
+at the end-effector frame.  A robustness study simulates a plant built with one variant
+under a controller that uses another.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["ModelVariant"]
+
+
+@dataclass(frozen=True)
+class ModelVariant:
+    """How a model differs from its URDF.
+
+    Attributes:
+        mass_scale: Factor [-] on the mass and rotational inertia of every body moved by an
+            actuated arm joint (the base is left alone unless ``joint_mass_scale`` names
+            ``"root_joint"``).
+        joint_mass_scale: Per-joint factors [-] that override ``mass_scale`` for the bodies
+            lumped on that joint (Pinocchio joint names, e.g. ``{"joint_2": 1.3}``).
+        payload_mass: Point mass [kg] rigidly attached at the end-effector frame.
+        payload_radius: Radius [m] of the payload, modelled as a solid sphere (0: point mass).
+    """
+
+    mass_scale: float = 1.0
+    joint_mass_scale: Mapping[str, float] = field(default_factory=dict)
+    payload_mass: float = 0.0
+    payload_radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.mass_scale) and self.mass_scale > 0):
+            raise ConfigError(f"mass_scale must be a positive number, got {self.mass_scale!r}")
+        for name, scale in self.joint_mass_scale.items():
+            if not (np.isfinite(scale) and scale > 0):
+                raise ConfigError(
+                    f"joint_mass_scale[{name!r}] must be a positive number, got {scale!r}"
+                )
+        if not (np.isfinite(self.payload_mass) and self.payload_mass >= 0):
+            raise ConfigError(f"payload_mass must be >= 0 kg, got {self.payload_mass!r}")
+        if not (np.isfinite(self.payload_radius) and self.payload_radius >= 0):
+            raise ConfigError(f"payload_radius must be >= 0 m, got {self.payload_radius!r}")
+        object.__setattr__(self, "joint_mass_scale", dict(self.joint_mass_scale))
+
+    @property
+    def is_identity(self) -> bool:
+        """True when the variant leaves the URDF model unchanged."""
+        return (
+            self.mass_scale == 1.0
+            and all(s == 1.0 for s in self.joint_mass_scale.values())
+            and self.payload_mass == 0.0
+        )
