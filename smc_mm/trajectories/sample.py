@@ -1,0 +1,60 @@
+"""The sampled form of every path: position, velocity and acceleration over time."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["PathSample", "as_times", "finite_number"]
+
+
+class PathSample(NamedTuple):
+    r"""A path sampled at N times: :math:`p(t_k)`, :math:`\dot p(t_k)`, :math:`\ddot p(t_k)`.
+
+    All three arrays have the leading time axis N and the same shape ``(N, d)``.  Units follow
+    the coordinates: [m], [m/s], [m/s^2] for positions, [rad], [rad/s], [rad/s^2] for angles.
+
+    Attributes:
+        p: Position, shape (N, d).
+        v: First time derivative, shape (N, d).
+        a: Second time derivative, shape (N, d).
+
+    """
+
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+def as_times(t) -> np.ndarray:
+    """Convert times [s] to a finite 1-D float array (a scalar becomes one sample).
+
+    Raises:
+        ConfigError: ``t`` is not numeric, has more than one dimension or non-finite entries.
+
+    """
+    try:
+        arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"times must be numbers [s], got {t!r}") from None
+    if arr.ndim > 1:
+        raise ConfigError(f"times must be a scalar or a 1-D array, got shape {arr.shape}")
+    arr = arr.reshape(-1)
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError("times must be finite, got NaN or inf")
+    return arr
+
+
+def finite_number(name: str, value, unit: str) -> float:
+    """``value`` as a finite float, else ConfigError naming ``name``, the value and the unit."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} must be a number [{unit}], got {value!r}") from None
+    if not math.isfinite(x):
+        raise ConfigError(f"{name} must be finite [{unit}], got {value!r}")
+    return x
