@@ -1,0 +1,297 @@
+r"""Figures of one simulation run, after the paper's Figs. 5-16.
+
+- :func:`plot_paths` (Figs. 5/8/11/14): end-effector and base paths in the world x-y plane.
+- :func:`plot_torques` (Figs. 6/9/12/15): arm joint torques against the torque-speed envelope
+  :math:`|\tau_i| \le \max(0, K_{i1} - K_{i2}|\dot q_i|)` (dotted, as in the paper).
+- :func:`plot_angles` (Figs. 7/10/13/16): joint angles and base heading against their references.
+- :func:`plot_errors`: end-effector error norm and sliding variables
+  :math:`|s_i| = |\dot e_i + \lambda e_i|` on log scales.
+
+Each takes a :class:`~smc_mm.result.SimulationResult` (and optionally the axes or figure to draw
+into) and returns the figure; none calls ``show()``.  Arm joints are taken to be revolute
+(angles [rad], torques [N m]).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+from .style import ACTUAL, COMMANDED, LIMIT, REFERENCE, case_label, joint_label, new_figure
+
+__all__ = ["plot_angles", "plot_case", "plot_errors", "plot_paths", "plot_torques"]
+
+_EE_COLOR = "tab:blue"
+_BASE_COLOR = "tab:orange"
+
+
+def _arm_index(result) -> np.ndarray:
+    arm = np.asarray(result.arm_index, dtype=np.intp).ravel()
+    if arm.size == 0:
+        raise ConfigError("result has no arm joints (arm_index is empty); nothing to plot")
+    return arm
+
+
+def _name(result, i: int) -> str:
+    names = tuple(result.coordinate_names)
+    return joint_label(names[i]) if i < len(names) else f"coordinate {i}"
+
+
+def _has_moving_base(result) -> bool:
+    robot = result.metadata.get("robot") if isinstance(result.metadata, dict) else None
+    if isinstance(robot, dict) and robot.get("base") == "fixed":
+        return False
+    return bool(np.any(result.base_pose) or np.any(result.base_ref))
+
+
+def _angular_mask(result) -> np.ndarray:
+    nv = np.shape(result.z)[1]
+    ang = np.asarray(result.metadata.get("angular", []), dtype=bool)
+    return ang if ang.size == nv else np.zeros(nv, dtype=bool)
+
+
+def _continuous(actual: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unwrap a wrapped angle [rad] and its reference, the actual one shifted onto the reference."""
+    a, r = np.unwrap(actual), np.unwrap(ref)
+    if a.size:
+        a = a + 2.0 * np.pi * np.round((r[0] - a[0]) / (2.0 * np.pi))
+    return a, r
+
+
+def default_title(result) -> str | None:
+    """Return a case label such as ``"(λ=50, k=10)"`` from ``metadata["controller"]``, or None."""
+    ctrl = result.metadata.get("controller") if isinstance(result.metadata, dict) else None
+    if not isinstance(ctrl, dict):
+        return None
+    lam = ctrl.get("lambda", ctrl.get("lam"))
+    k = ctrl.get("k")
+    if lam is None or k is None:
+        return None
+    return case_label({"lambda": lam, "k": k})
+
+
+def _titled(what: str, title: str | None, result) -> str:
+    """Join ``what`` and ``title`` (``None``: gains from the metadata; ``""``: no suffix)."""
+    title = default_title(result) if title is None else title
+    return f"{what} {title}" if title else what
+
+
+def plot_paths(result, ax=None, *, title: str | None = None):
+    """End-effector and base paths in the world x-y plane against their references (dashed).
+
+    Args:
+        result: The run.
+        ax: Axes to draw into; ``None`` makes a new figure.
+        title: Appended to the axes title (e.g. ``"(λ=50, k=10)"``); ``None``: the gains in
+            ``metadata["controller"]``, if any; ``""``: nothing.
+
+    Returns:
+        The figure holding the axes.
+
+    """
+    if ax is None:
+        fig, axes = new_figure(figsize=(6.5, 5.8))
+        ax = axes[0, 0]
+    else:
+        fig = ax.figure
+    ee, ee_ref = np.asarray(result.ee_pos), np.asarray(result.ee_ref)
+    ax.plot(ee[:, 0], ee[:, 1], color=_EE_COLOR, label="end effector", **ACTUAL)
+    if _has_moving_base(result):
+        base, base_ref = np.asarray(result.base_pose), np.asarray(result.base_ref)
+        ax.plot(base[:, 0], base[:, 1], color=_BASE_COLOR, label="base", **ACTUAL)
+        ax.plot(base_ref[:, 0], base_ref[:, 1], label="_nolegend_", gid="base_ref", **REFERENCE)
+        ax.plot(base[:1, 0], base[:1, 1], "o", color=_BASE_COLOR, ms=5, label="_nolegend_")
+    ax.plot(ee_ref[:, 0], ee_ref[:, 1], label="reference", gid="ee_ref", **REFERENCE)
+    ax.plot(ee[:1, 0], ee[:1, 1], "o", color=_EE_COLOR, ms=5, label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("world x [m]")
+    ax.set_ylabel("world y [m]")
+    ax.set_title(_titled("End-effector and base paths", title, result))
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, frameon=False)
+    return fig
+
+
+def plot_torques(result, fig=None, *, title: str | None = None):
+    r"""Arm joint torques [N m] vs time, with the limit envelope :math:`\pm\tau_{max}` dotted.
+
+    One subplot per arm joint.  The applied torque is solid; the commanded torque is drawn
+    faintly behind it when the two differ (the actuator saturated).  Then the y range covers
+    the applied torque and the limits, and commanded spikes beyond it are cut off.  Limits that
+    are infinite (unlimited actuators) are not drawn; a partly infinite envelope has gaps.
+
+    Args:
+        result: The run.
+        fig: Figure (or SubFigure) to draw into, cleared first; ``None`` makes a new one.
+        title: Appended to the figure title (``None``: the gains in the metadata, if any).
+
+    Raises:
+        ConfigError: the result has no arm joints.
+
+    """
+    arm = _arm_index(result)
+    fig, axes = new_figure(fig, len(arm), 1, figsize=(7.5, 1.0 + 2.3 * len(arm)), sharex=True)
+    t = np.asarray(result.t)
+    clipped = False
+    for row, j in enumerate(arm):
+        ax = axes[row, 0]
+        cmd, app = np.asarray(result.tau_cmd)[:, j], np.asarray(result.tau_applied)[:, j]
+        lim = np.asarray(result.tau_limit, dtype=float)[:, j]
+        differs = not np.allclose(cmd, app, rtol=1e-9, atol=1e-9, equal_nan=True)
+        if differs:
+            ax.plot(t, cmd, label="commanded", gid="commanded", **COMMANDED)
+        ax.plot(t, app, color=_EE_COLOR, linewidth=1.0, label="applied", gid="applied")
+        finite = np.isfinite(lim)
+        span = np.nanmax(np.abs(app)) if app.size else 0.0
+        if finite.any():
+            upper = np.where(finite, lim, np.nan)
+            ax.plot(t, upper, label="limit ±τ_max", gid="limit_upper", **LIMIT)
+            ax.plot(t, -upper, label="_nolegend_", gid="limit_lower", **LIMIT)
+            span = max(span, float(np.nanmax(upper)))
+        if differs and span > 0 and np.nanmax(np.abs(cmd)) > 1.15 * span:
+            ax.set_ylim(-1.15 * span, 1.15 * span)
+            clipped = True
+        ax.set_ylabel(f"{_name(result, j)}\ntorque [N m]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    handles, labels = _unique_legend(axes.ravel())
+    if clipped:
+        labels = [lab + " (cut to view)" if lab == "commanded" else lab for lab in labels]
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), frameon=False)
+    fig.suptitle(_titled("Arm joint torques", title, result))
+    return fig
+
+
+def plot_angles(result, fig=None, *, title: str | None = None):
+    """Plot base heading and arm joint angles [rad] vs time: actual solid, reference dashed.
+
+    The heading (and any coordinate marked angular in ``metadata["angular"]``) is unwrapped so
+    it does not jump at +-pi.  The heading row is left out for a fixed base.
+
+    Args:
+        result: The run.
+        fig: Figure (or SubFigure) to draw into, cleared first; ``None`` makes a new one.
+        title: Appended to the figure title (``None``: the gains in the metadata, if any).
+
+    """
+    arm = _arm_index(result)
+    t = np.asarray(result.t)
+    ang = _angular_mask(result)
+    rows: list[tuple[str, np.ndarray, np.ndarray]] = []
+    if _has_moving_base(result):
+        rows.append(("base heading", *_continuous(result.base_pose[:, 2], result.base_ref[:, 2])))
+    for j in arm:
+        a, r = np.asarray(result.z)[:, j], np.asarray(result.z_ref)[:, j]
+        if ang[j]:
+            a, r = _continuous(a, r)
+        rows.append((_name(result, j), a, r))
+    fig, axes = new_figure(fig, len(rows), 1, figsize=(7.5, 1.0 + 2.0 * len(rows)), sharex=True)
+    for row, (name, actual, ref) in enumerate(rows):
+        ax = axes[row, 0]
+        ax.plot(t, actual, color=_EE_COLOR, label="actual", gid="actual", **ACTUAL)
+        ax.plot(t, ref, label="reference", gid="reference", **REFERENCE)
+        ax.set_ylabel(f"{name}\nangle [rad]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    handles, labels = _unique_legend(axes.ravel())
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
+    fig.suptitle(_titled("Base heading and joint angles", title, result))
+    return fig
+
+
+def plot_errors(result, fig=None, *, title: str | None = None):
+    r"""End-effector error :math:`\|p - p_{ref}\|` [m] and sliding variables :math:`|s_i|` (log).
+
+    Rows: the end-effector error norm; :math:`|s_i|` of the arm joints [rad/s]; and, for a
+    moving base, :math:`|s_i|` of the base coordinates [m/s for x, y; rad/s for yaw].  A
+    controller without sliding variables (``s`` all NaN) gets a note instead of curves.
+
+    Args:
+        result: The run.
+        fig: Figure (or SubFigure) to draw into, cleared first; ``None`` makes a new one.
+        title: Appended to the figure title (``None``: the gains in the metadata, if any).
+
+    """
+    arm = _arm_index(result)
+    t = np.asarray(result.t)
+    s = np.asarray(result.s, dtype=float)
+    base = [i for i in range(s.shape[1]) if i not in set(arm.tolist())]
+    groups = [("arm |s| [rad/s]", list(arm))]
+    if base and _has_moving_base(result):
+        groups.append(("base |s| [m/s, rad/s]", base))
+    fig, axes = new_figure(fig, 1 + len(groups), 1, figsize=(7.5, 7.0), sharex=True)
+    ax = axes[0, 0]
+    ax.semilogy(t, np.asarray(result.ee_error), color=_EE_COLOR, gid="ee_error", linewidth=1.2)
+    _floor_log_axis(ax, result.ee_error)
+    ax.set_ylabel("end-effector\nerror [m]")
+    ax.grid(alpha=0.3, which="both")
+    for row, (ylabel, idx) in enumerate(groups, start=1):
+        ax = axes[row, 0]
+        if not np.isfinite(s[:, idx]).any():
+            ax.text(
+                0.5,
+                0.5,
+                "no sliding variables (controller has none)",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                color="0.4",
+            )
+            ax.set_yticks([])
+        else:
+            for i in idx:
+                ax.semilogy(t, np.abs(s[:, i]), linewidth=1.0, label=_name(result, i), gid=f"s{i}")
+            _floor_log_axis(ax, s[:, idx])
+            ax.grid(alpha=0.3, which="both")
+            ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+        ax.set_ylabel(ylabel)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(_titled("Tracking error and sliding variables", title, result))
+    return fig
+
+
+def plot_case(result, title: str | None = None) -> dict:
+    """Draw the four figures of one run: ``{"paths", "torques", "angles", "errors"}``.
+
+    Args:
+        result: The run.
+        title: Appended to every figure title; default: the gains from
+            ``metadata["controller"]`` (``"(λ=50, k=10)"``) when it holds ``lambda`` and ``k``.
+
+    """
+    makers = {
+        "paths": plot_paths,
+        "torques": plot_torques,
+        "angles": plot_angles,
+        "errors": plot_errors,
+    }
+    figs: dict = {}
+    try:
+        for name, make in makers.items():
+            figs[name] = make(result, title=title)
+    except BaseException:
+        import matplotlib.pyplot as plt
+
+        for fig in figs.values():
+            plt.close(fig)
+        raise
+    return figs
+
+
+def _floor_log_axis(ax, values, decades: float = 9.0) -> None:
+    """Limit a log axis to ``decades`` below the peak, so round-off does not set the scale."""
+    v = np.abs(np.asarray(values, dtype=float))
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size:
+        top = float(v.max())
+        bottom = max(float(v.min()), top * 10.0**-decades)
+        ax.set_ylim(bottom / 2.0, top * 2.0)
+
+
+def _unique_legend(axes):
+    """Legend handles and labels of several axes, each label once, in first-seen order."""
+    seen: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(label, handle)
+    return list(seen.values()), list(seen.keys())
