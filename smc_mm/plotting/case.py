@@ -59,15 +59,26 @@ def _continuous(actual: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def default_title(result) -> str | None:
-    """Return a case label such as ``"(λ=50, k=10)"`` from ``metadata["controller"]``, or None."""
-    ctrl = result.metadata.get("controller") if isinstance(result.metadata, dict) else None
-    if not isinstance(ctrl, dict):
+    """Return the run's case label, e.g. ``"(λ=50, k=10)"``, or ``None`` if it has none.
+
+    Taken from ``metadata["label"]`` if set, else from the gains ``lambda`` and ``k`` in
+    ``metadata["controller"]`` (a scalar, or one value per coordinate: shown once if all equal).
+    """
+    meta = result.metadata if isinstance(result.metadata, dict) else {}
+    if isinstance(meta.get("label"), str) and meta["label"]:
+        return meta["label"]
+    ctrl = meta.get("controller")
+    if not isinstance(ctrl, dict) or ctrl.get("lambda") is None or ctrl.get("k") is None:
         return None
-    lam = ctrl.get("lambda", ctrl.get("lam"))
-    k = ctrl.get("k")
-    if lam is None or k is None:
-        return None
-    return case_label({"lambda": lam, "k": k})
+    return case_label({"lambda": _gain(ctrl["lambda"]), "k": _gain(ctrl["k"])})
+
+
+def _gain(value):
+    """Format a gain for a label: a scalar, the common value of a list, or the list as text."""
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size and np.all(arr == arr[0]):
+        return float(arr[0])
+    return "[" + ", ".join(f"{x:g}" for x in arr) + "]"
 
 
 def _titled(what: str, title: str | None, result) -> str:

@@ -1,0 +1,133 @@
+r"""Actuator limits: unlimited, a constant bound, or the torque-speed envelope of Eq. 23.
+
+Every limit is the envelope
+
+.. math:: |\tau_i| \le \bar\tau_i(\dot q_i) = \max(0,\; K_{i1} - K_{i2} |\dot q_i|),
+
+with :math:`K_{i1}` the stall torque [N m] (or force [N]) and :math:`K_{i2}` the slope
+[N m s / rad]: unlimited is :math:`K_{i1} = \infty, K_{i2} = 0`, a constant bound is
+:math:`K_{i2} = 0`.  The paper's arm (Table I): :math:`K_{11} = 34.67, K_{12} = 12.21,
+K_{21} = 6.45, K_{22} = 2.4`; its envelope reaches zero at 2.84 and 2.69 rad/s, above which
+no braking torque is left.  The speed :math:`\dot q_i` is the joint's Pinocchio velocity entry.
+
+Plain numpy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+
+__all__ = ["ActuatorLimits", "PAPER_ARM_LIMITS", "TorqueSpeedLimit"]
+
+
+@dataclass(frozen=True)
+class TorqueSpeedLimit:
+    """One actuator's envelope max(0, stall - slope * |speed|).
+
+    Attributes:
+        stall: K_i1, the bound at zero speed [N m or N]; ``inf`` for unlimited.
+        slope: K_i2, loss of available torque per unit speed [N m s / rad]; 0 for a constant bound.
+    """
+
+    stall: float = float("inf")
+    slope: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (self.stall > 0) or np.isnan(self.stall):
+            raise ConfigError(f"actuator stall torque must be > 0 (or inf), got {self.stall!r}")
+        if not (np.isfinite(self.slope) and self.slope >= 0):
+            raise ConfigError(f"actuator torque-speed slope must be >= 0, got {self.slope!r}")
+        if np.isinf(self.stall) and self.slope != 0:
+            raise ConfigError("an unlimited actuator (stall = inf) cannot have a slope")
+
+    @classmethod
+    def unlimited(cls) -> TorqueSpeedLimit:
+        """No limit."""
+        return cls()
+
+    @classmethod
+    def constant(cls, tau_max: float) -> TorqueSpeedLimit:
+        """A constant bound |tau| <= tau_max."""
+        return cls(float(tau_max), 0.0)
+
+    @property
+    def kind(self) -> str:
+        """``"unlimited"``, ``"constant"`` or ``"torque_speed"``."""
+        if np.isinf(self.stall):
+            return "unlimited"
+        return "constant" if self.slope == 0 else "torque_speed"
+
+    @property
+    def zero_torque_speed(self) -> float:
+        """Speed [rad/s] at which the envelope reaches zero (inf if it never does)."""
+        return self.stall / self.slope if self.slope > 0 else float("inf")
+
+    def describe(self) -> dict:
+        """Plain data (JSON-friendly: ``None`` stands for an infinite stall torque)."""
+        stall = None if np.isinf(self.stall) else self.stall
+        return {"kind": self.kind, "stall": stall, "slope": self.slope}
+
+
+PAPER_ARM_LIMITS = (TorqueSpeedLimit(34.67, 12.21), TorqueSpeedLimit(6.45, 2.4))
+"""Eq. 23 with Table I's coefficients, for the arm's joints 1 and 2."""
+
+
+class ActuatorLimits:
+    """The limits of all nv actuated coordinates, applied in the plant.
+
+    Args:
+        limits: One :class:`TorqueSpeedLimit` per velocity coordinate.
+        names: Coordinate names (for messages and metadata).
+    """
+
+    def __init__(self, limits: Sequence[TorqueSpeedLimit], names: Sequence[str] | None = None):
+        self.limits = tuple(limits)
+        self.names = tuple(names) if names is not None else tuple(f"q{i}" for i in range(len(limits)))
+        if len(self.names) != len(self.limits):
+            raise ConfigError(f"{len(self.limits)} limits for {len(self.names)} coordinates")
+        self.stall = np.array([lim.stall for lim in self.limits], dtype=float)
+        self.slope = np.array([lim.slope for lim in self.limits], dtype=float)
+        self.limited = np.isfinite(self.stall)
+
+    @classmethod
+    def from_mapping(
+        cls, names: Sequence[str], limits: Mapping[str, TorqueSpeedLimit]
+    ) -> ActuatorLimits:
+        """Limits by coordinate name; coordinates not named are unlimited.
+
+        Raises:
+            ConfigError: a name that is not a coordinate (the message lists them).
+        """
+        unknown = sorted(set(limits) - set(names))
+        if unknown:
+            raise ConfigError(
+                f"actuator limit for unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}"
+            )
+        return cls([limits.get(n, TorqueSpeedLimit()) for n in names], names)
+
+    @classmethod
+    def unlimited(cls, names: Sequence[str]) -> ActuatorLimits:
+        """No limit on any coordinate."""
+        return cls([TorqueSpeedLimit()] * len(names), names)
+
+    def envelope(self, speed: np.ndarray) -> np.ndarray:
+        """Available torque max(0, K1 - K2 |speed|), any leading shape (inf where unlimited)."""
+        return np.maximum(0.0, self.stall - self.slope * np.abs(speed))
+
+    def apply(self, tau: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """Clip commanded torque to the envelope at the given speed."""
+        bound = self.envelope(speed)
+        return np.minimum(np.maximum(tau, -bound), bound)
+
+    def describe(self) -> dict:
+        """Plain data per coordinate."""
+        return {n: lim.describe() for n, lim in zip(self.names, self.limits)}
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{n}={lim.kind}" for n, lim in zip(self.names, self.limits))
+        return f"ActuatorLimits({inner})"

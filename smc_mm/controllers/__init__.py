@@ -1,0 +1,19 @@
+"""Tracking controllers under one interface (:class:`Controller`).
+
+- :class:`SlidingModeController`: the paper's sliding-mode law with a choice of switching function.
+- :class:`ComputedTorqueController`: a computed-torque PD baseline.
+"""
+
+from __future__ import annotations
+
+from .base import Controller
+from .computed_torque import ComputedTorqueController, PDGains
+from .smc import SlidingModeController, SmcGains
+
+__all__ = [
+    "ComputedTorqueController",
+    "Controller",
+    "PDGains",
+    "SlidingModeController",
+    "SmcGains",
+]

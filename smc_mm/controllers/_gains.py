@@ -1,0 +1,28 @@
+"""Broadcasting and validation of per-coordinate gains."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+
+
+def per_coordinate(value, n: int, name: str, *, positive: bool, allow_zero: bool = False):
+    """Broadcast a scalar or length-n sequence to a float array and validate its sign.
+
+    Raises:
+        ConfigError: wrong length, non-finite, or out of range (the message names the value).
+    """
+    arr = np.array(value, dtype=float, ndmin=1)
+    if arr.size == 1:
+        arr = np.full(n, float(arr[0]))
+    if arr.shape != (n,):
+        raise ConfigError(f"{name} must be a number or a list of {n} numbers, got {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name} must be finite, got {value!r}")
+    if positive:
+        bad = arr < 0 if allow_zero else arr <= 0
+        if np.any(bad):
+            rel = ">= 0" if allow_zero else "> 0"
+            raise ConfigError(f"{name} must be {rel}, got {value!r}")
+    return arr

@@ -1,0 +1,138 @@
+r"""The controller interface.
+
+A controller owns a *nominal* robot model (what it believes the robot is; it may differ from
+the simulated plant) and maps the measured state (q, v) and the reference sample
+:math:`(z_d, \dot z_d, \ddot z_d)` at one control instant to generalized forces :math:`\tau`.
+
+Both controllers here are model-based: they choose a desired acceleration :math:`u` of the
+tracked coordinates and realise it through the nominal inverse dynamics (the paper's Eq. 12)
+
+.. math:: \tau = \hat M(q)\, \dot v(u) + \hat h(q, v) = \mathrm{RNEA}_{\hat{}}(q, v, \dot v(u)),
+
+where :math:`\dot v(u)` converts coordinate accelerations to Pinocchio's (see
+:meth:`smc_mm.robot.CoordinateMap.tangent_acceleration`).  One RNEA call gives
+:math:`\hat M \dot v + \hat h` without forming :math:`\hat M`.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from operator import sub as _sub
+
+import numpy as np
+import pinocchio as pin
+
+from ..robot import RobotModel
+
+__all__ = ["Controller"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+class Controller(abc.ABC):
+    """Base class: tracking error bookkeeping and the nominal inverse dynamics.
+
+    Args:
+        model: The controller's nominal model.
+
+    Attributes:
+        model: That model.
+        sliding: The sliding variables of the last :meth:`compute` call (NaN if the law has none).
+    """
+
+    name: str = ""
+
+    def __init__(self, model: RobotModel) -> None:
+        self.model = model
+        self._pin_model = model.model
+        self._pin_data = model.model.createData()
+        cm = model.coords
+        self._nv = model.nv
+        self.sliding = np.full(model.nv, np.nan)
+        # Fast path for the common layout: optional planar root first, then 1-dof joints.
+        self._planar = cm.planar is not None
+        simple = cm.cos_idx.size == (1 if self._planar else 0)
+        if self._planar:
+            simple = simple and cm.planar == (0, 0)
+        self._fast = bool(simple)
+        self._nb = 3 if self._planar else 0
+        self._cm = cm
+        self._state: tuple[list[float], list[float]] | None = None
+
+    # -- errors in tracked coordinates ------------------------------------------------
+    # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
+    # overhead (~0.3 us a ufunc) costs more than the arithmetic, and the control loop
+    # must stay within a few microseconds (see benchmarks/step_time.py).
+    def tracking_error(self, q, v, z_ref, zd_ref) -> tuple[list[float], list[float]]:
+        """Errors e = z - z_d (angles wrapped to [-pi, pi)) and edot = zdot - zdot_d.
+
+        Args:
+            q, v: State (numpy arrays).
+            z_ref, zd_ref: Reference sample (lists or arrays of nv floats).
+
+        Returns:
+            Two lists of nv floats.
+        """
+        if not isinstance(z_ref, list):
+            z_ref = np.asarray(z_ref, dtype=float).tolist()
+            zd_ref = np.asarray(zd_ref, dtype=float).tolist()
+        if not self._fast:
+            cm = self._cm
+            e = cm.error(cm.coordinates(q), np.asarray(z_ref))
+            return e.tolist(), (cm.rates(q, v) - np.asarray(zd_ref)).tolist()
+        ql = q.tolist()
+        vl = v.tolist()
+        self._state = (ql, vl)  # reused by inverse_dynamics on the same state
+        if self._nb:
+            c, s = ql[2], ql[3]
+            vx, vy = vl[0], vl[1]
+            dpsi = (math.atan2(s, c) - z_ref[2] + math.pi) % _TWO_PI - math.pi
+            e = [ql[0] - z_ref[0], ql[1] - z_ref[1], dpsi]
+            e += map(_sub, ql[4:], z_ref[3:])
+            ed = [c * vx - s * vy - zd_ref[0], s * vx + c * vy - zd_ref[1]]
+            ed += map(_sub, vl[2:], zd_ref[2:])
+        else:
+            e = list(map(_sub, ql, z_ref))
+            ed = list(map(_sub, vl, zd_ref))
+        return e, ed
+
+    def inverse_dynamics(self, q, v, u) -> np.ndarray:
+        """tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u (list or array)."""
+        if self._planar:
+            if self._fast:
+                u = list(u)
+                ql, vl = self._state if self._state is not None else (q.tolist(), v.tolist())
+                self._state = None
+                c, s = ql[2], ql[3]
+                vx, vy, w = vl[0], vl[1], vl[2]
+                ax, ay = u[0], u[1]
+                u[0] = c * ax + s * ay + w * vy
+                u[1] = -s * ax + c * ay - w * vx
+            else:
+                u = self._cm.tangent_acceleration(q, v, np.asarray(u, dtype=float))
+        return pin.rnea(self._pin_model, self._pin_data, q, v, np.asarray(u, dtype=float))
+
+    # -- interface ---------------------------------------------------------------------
+    @abc.abstractmethod
+    def compute(self, q, v, z_ref, zd_ref, zdd_ref) -> np.ndarray:
+        """Generalized forces [N, N m] for state (q, v) and the reference sample.
+
+        Args:
+            q: Configuration (nq,).
+            v: Pinocchio velocity (nv,).
+            z_ref: Reference coordinates (nv,) [m, rad].
+            zd_ref: Their rates (nv,).
+            zdd_ref: Their accelerations (nv,).
+
+        Returns:
+            tau (nv,); the array may be reused by the next call, copy it to keep it.
+        """
+
+    def sliding_variables(self, e: np.ndarray, ed: np.ndarray) -> np.ndarray:
+        """Sliding variables for error histories (N, nv); NaN for laws without a surface."""
+        return np.full(np.shape(e), np.nan)
+
+    @abc.abstractmethod
+    def describe(self) -> dict:
+        """Plain data describing the law and its gains."""

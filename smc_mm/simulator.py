@@ -1,0 +1,269 @@
+r"""Closed-loop simulation: controller at a fixed period with a zero-order hold, plant on the manifold.
+
+At each control instant :math:`t_k = k T_c` the controller reads the state and the reference
+sample and commands :math:`\tau_k`; the plant then integrates over :math:`[t_k, t_{k+1})` with
+:math:`\tau_k` held and clipped to the actuator envelope (see :mod:`smc_mm.integrators`).
+The loop stops with :class:`~smc_mm.errors.SimulationDivergedError` naming the time as soon as
+the state is non-finite or :math:`\|v\|` exceeds ``max_speed``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from .actuators import ActuatorLimits
+from .controllers import Controller
+from .errors import ConfigError, SimulationDivergedError
+from .integrators import INTEGRATORS, PlantStepper
+from .result import SimulationResult
+from .robot import RobotModel
+
+if TYPE_CHECKING:
+    from .reference import JointReference
+
+__all__ = ["SimulationConfig", "initial_state", "simulate"]
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Timing and integration of a run.
+
+    Attributes:
+        duration: Simulated time [s], > 0.
+        control_rate: Controller rate 1/Tc [Hz], > 0 (default 1 kHz).
+        integrator: ``"semi_implicit_euler"`` (default) or ``"rk4"``.
+        substeps: Plant integration steps per control period, >= 1.
+        max_speed: Runaway threshold on the norm of the velocity vector [SI], > 0.
+    """
+
+    duration: float = 10.0
+    control_rate: float = 1000.0
+    integrator: str = "semi_implicit_euler"
+    substeps: int = 1
+    max_speed: float = 1.0e3
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ConfigError(f"duration must be a positive number of seconds, got {self.duration!r}")
+        if not (math.isfinite(self.control_rate) and self.control_rate > 0):
+            raise ConfigError(f"control_rate must be > 0 Hz, got {self.control_rate!r}")
+        if self.integrator not in INTEGRATORS:
+            raise ConfigError(
+                f"unknown integrator {self.integrator!r}; valid: {', '.join(INTEGRATORS)}"
+            )
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
+        if not self.max_speed > 0:
+            raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")
+        if self.n_steps < 1:
+            raise ConfigError(
+                f"duration {self.duration} s is shorter than one control period {self.dt} s"
+            )
+
+    @property
+    def dt(self) -> float:
+        """Control period Tc [s]."""
+        return 1.0 / self.control_rate
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control periods."""
+        return int(round(self.duration * self.control_rate))
+
+    def time_grid(self) -> np.ndarray:
+        """Control instants t_k = k Tc, k = 0 .. n_steps [s]."""
+        return np.arange(self.n_steps + 1) * self.dt
+
+
+def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, zd_offset=None):
+    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates."""
+    z0 = np.array(reference.z[0], dtype=float)
+    zd0 = np.array(reference.zd[0], dtype=float)
+    if z_offset is not None:
+        z0 = z0 + np.asarray(z_offset, dtype=float)
+    if zd_offset is not None:
+        zd0 = zd0 + np.asarray(zd_offset, dtype=float)
+    return robot.coords.configuration(z0), robot.coords.velocity(z0, zd0)
+
+
+def simulate(
+    plant: RobotModel,
+    controller: Controller,
+    reference: JointReference,
+    actuators: ActuatorLimits | None = None,
+    config: SimulationConfig | None = None,
+    q0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    metadata: dict | None = None,
+) -> SimulationResult:
+    """Run the closed loop and return every sampled signal.
+
+    Args:
+        plant: The true robot (may differ from ``controller.model``).
+        controller: Any :class:`~smc_mm.controllers.Controller`.
+        reference: Joint reference sampled on ``config.time_grid()``.
+        actuators: Limits applied in the plant (default: unlimited).
+        config: Timing and integrator (default: 10 s at 1 kHz, semi-implicit Euler).
+        q0, v0: Initial state (default: on the reference at t = 0).
+        metadata: Extra plain data stored in the result (scenario, case label, ...).
+
+    Raises:
+        ConfigError: mismatched sizes or reference grid.
+        SimulationDivergedError: non-finite or runaway state (names the time).
+    """
+    config = config if config is not None else SimulationConfig()
+    nv, nq = plant.nv, plant.nq
+    if controller.model.nv != nv:
+        raise ConfigError(f"controller model has nv={controller.model.nv}, plant has nv={nv}")
+    if actuators is None:
+        actuators = ActuatorLimits.unlimited(plant.coordinate_names)
+    if len(actuators.limits) != nv:
+        raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
+    t = config.time_grid()
+    n = len(t)
+    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
+        raise ConfigError(
+            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
+            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
+        )
+    if q0 is None or v0 is None:
+        q_init, v_init = initial_state(plant, reference)
+        q0 = q_init if q0 is None else q0
+        v0 = v_init if v0 is None else v0
+    q = np.array(q0, dtype=float)
+    v = np.array(v0, dtype=float)
+    if q.shape != (nq,) or v.shape != (nv,):
+        raise ConfigError(f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}")
+
+    cm = plant.coords
+    stepper = PlantStepper(
+        plant.model, actuators.stall, actuators.slope, config.integrator,
+        None if cm.planar is None else cm.planar[1],
+    )
+    # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
+    # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
+    Qs: list[np.ndarray] = []
+    Vs: list[np.ndarray] = []
+    TAU = np.empty((n, nv))
+    # References as lists of float rows: the controllers' per-step arithmetic runs on floats.
+    zr, zdr, zddr = (np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd))
+    h = config.dt
+    vmax2 = config.max_speed**2
+    compute = controller.compute
+    model, data = plant.model, stepper.data
+    aba, integrate = pin.aba, pin.integrate
+    lim_idx = np.flatnonzero(actuators.limited).tolist()
+    stall, slope = actuators.stall.tolist(), actuators.slope.tolist()
+    fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    step = stepper.step
+    substeps = config.substeps
+    last = n - 1
+    q_append, v_append = Qs.append, Vs.append
+    for k in range(n):
+        q_append(q)
+        v_append(v)
+        if not k & 15:  # cheap runaway check every 16 steps; the exact time is found below
+            vv = v.dot(v)
+            if not vv < vmax2:
+                _diverged(t, np.array(Qs), np.array(Vs), vmax2, config.max_speed)
+        tau = compute(q, v, zr[k], zdr[k], zddr[k])
+        TAU[k] = tau
+        if k == last:
+            break
+        if fast:
+            if lim_idx:
+                tl = tau.tolist()
+                vl = v.tolist()
+                clipped = False
+                for i in lim_idx:
+                    b = stall[i] - slope[i] * abs(vl[i])
+                    if b < 0.0:
+                        b = 0.0
+                    ti = tl[i]
+                    if ti > b:
+                        tl[i] = b
+                        clipped = True
+                    elif ti < -b:
+                        tl[i] = -b
+                        clipped = True
+                if clipped:
+                    tau = np.array(tl)
+            a = aba(model, data, q, v, tau)
+            a *= h
+            v = v + a
+            q = integrate(model, q, h * v)
+        else:
+            q, v = step(q, v, tau, h, substeps)
+    Q = np.array(Qs)
+    V = np.array(Vs)
+    vv = V[-1].dot(V[-1])
+    if not vv < vmax2:
+        _diverged(t, Q, V, vmax2, config.max_speed)
+    if not np.all(np.isfinite(TAU)):
+        bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
+        raise SimulationDivergedError(f"controller returned a non-finite torque at t = {t[bad]:.4f} s")
+    return _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+
+
+def _diverged(t, Q, V, vmax2, max_speed):
+    """Raise at the first recorded sample whose state is non-finite or too fast."""
+    finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
+    with np.errstate(invalid="ignore", over="ignore"):
+        speed2 = np.einsum("ij,ij->i", V, V)
+    bad = ~finite | ~(speed2 < vmax2)
+    k = int(np.argmax(bad))
+    if not finite[k]:
+        raise SimulationDivergedError(f"simulation diverged at t = {t[k]:.4f} s: state is not finite")
+    raise SimulationDivergedError(
+        f"simulation diverged at t = {t[k]:.4f} s: |v| = {math.sqrt(speed2[k]):.3g} exceeds "
+        f"max_speed = {max_speed:g}"
+    )
+
+
+def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata):
+    cm = plant.coords
+    z = cm.coordinates(Q)
+    zd = cm.rates(Q, V)
+    limit = actuators.envelope(V)
+    applied = np.minimum(np.maximum(TAU, -limit), limit)
+    e = cm.error(z, reference.z)
+    s = controller.sliding_variables(e, zd - reference.zd)
+    nb = plant.base.nv
+    base_pose = np.zeros((len(t), 3))
+    if nb:
+        base_pose[:] = z[:, :3]
+    meta = {
+        "robot": plant.describe(),
+        "controller": controller.describe(),
+        "actuators": actuators.describe(),
+        "simulation": asdict(config),
+        "angular": cm.angular.tolist(),
+        "versions": {"pinocchio": pin.__version__, "numpy": np.__version__},
+    }
+    meta.update(metadata or {})
+    return SimulationResult(
+        t=t,
+        q=Q,
+        v=V,
+        z=z,
+        zd=zd,
+        z_ref=np.asarray(reference.z),
+        zd_ref=np.asarray(reference.zd),
+        zdd_ref=np.asarray(reference.zdd),
+        tau_cmd=TAU,
+        tau_applied=applied,
+        tau_limit=limit,
+        s=s,
+        ee_pos=plant.frame_positions(Q),
+        ee_ref=np.asarray(reference.ee.p),
+        base_pose=base_pose,
+        base_ref=np.asarray(reference.base.p),
+        coordinate_names=plant.coordinate_names,
+        arm_index=plant.arm_v_index,
+        metadata=meta,
+    )
