@@ -86,7 +86,7 @@ def make_result(n=2001, dt=1e-3, lam=50.0, k=10.0, chatter=0.0, yaw0=0.0, fixed=
         metadata={
             "angular": [False, False, True, False, False],
             "robot": {"base": "fixed" if fixed else "planar"},
-            "controller": {"lambda": lam, "k": k},
+            "controller": {"lambda": [lam] * 5, "k": [k] * 5},
         },
     )
 
@@ -355,3 +355,17 @@ def test_figures_compose_into_subfigures():
     assert len(fig.axes) == 5
     assert "(λ=50, k=10)" in left.get_suptitle()  # default title from metadata["controller"]
     assert plot_errors(r, title="").get_suptitle() == "Tracking error and sliding variables"
+
+
+def test_default_title_from_metadata():
+    """A per-coordinate gain list shows once when uniform, in full otherwise; 'label' wins."""
+    from smc_mm.plotting.case import default_title
+
+    r = make_result(n=11)
+    assert default_title(r) == "(λ=50, k=10)"
+    r.metadata["controller"]["k"] = [1, 1, 1, 10, 20]
+    assert default_title(r) == "(λ=50, k=[1, 1, 1, 10, 20])"
+    r.metadata["label"] = "paper case 1"
+    assert default_title(r) == "paper case 1"
+    r.metadata = {"controller": {"law": "computed_torque", "kp": [1.0]}}
+    assert default_title(r) is None

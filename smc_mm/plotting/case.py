@@ -235,7 +235,7 @@ def plot_errors(result, fig=None, *, title: str | None = None):
     ax.semilogy(t, np.asarray(result.ee_error), color=_EE_COLOR, gid="ee_error", linewidth=1.2)
     _floor_log_axis(ax, result.ee_error)
     ax.set_ylabel("end-effector\nerror [m]")
-    ax.grid(alpha=0.3, which="both")
+    ax.grid(alpha=0.3)
     for row, (ylabel, idx) in enumerate(groups, start=1):
         ax = axes[row, 0]
         if not np.isfinite(s[:, idx]).any():
@@ -253,7 +253,7 @@ def plot_errors(result, fig=None, *, title: str | None = None):
             for i in idx:
                 ax.semilogy(t, np.abs(s[:, i]), linewidth=1.0, label=_name(result, i), gid=f"s{i}")
             _floor_log_axis(ax, s[:, idx])
-            ax.grid(alpha=0.3, which="both")
+            ax.grid(alpha=0.3)
             ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
         ax.set_ylabel(ylabel)
     axes[-1, 0].set_xlabel("time [s]")

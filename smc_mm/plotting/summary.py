@@ -59,6 +59,11 @@ def _labels(cases: Sequence[Mapping]) -> list[str]:
     return [case_label(c, vary) for c in cases]
 
 
+def _short(value: float) -> str:
+    """Bar value text: three significant digits, no exponent below 10^5."""
+    return f"{value:.0f}" if 1e3 <= abs(value) < 1e5 else f"{value:.3g}"
+
+
 def _tick(label: str) -> str:
     """Tick text of a case label: one line per comma-separated part, so neighbours do not clash."""
     return label.replace(", ", ",\n")
@@ -85,7 +90,7 @@ def _grouped_bars(ax, values: np.ndarray, joint_names: Sequence[str], scale: flo
             label=joint_names[j],
         )
         if ncase * njoint <= 16:  # value labels while they fit; zero bars stay readable
-            ax.bar_label(bars, fmt="%.3g", fontsize=7, padding=1)
+            ax.bar_label(bars, labels=[_short(v) for v in scale * values[:, j]], fontsize=7)
 
 
 def _default_window(results) -> tuple[float, float]:
@@ -107,9 +112,9 @@ def plot_summary(
     Args:
         cases: One metrics dict per case (see the module docstring).  Required keys:
             ``ee_rms_error_m`` [m], ``chattering_index`` and ``saturation_margin`` (one entry
-            per arm joint, plotted in the metric's own units); optional ``ee_max_error_m`` [m],
-            ``saturated_fraction`` (per joint, 0..1, plotted in %), ``label``, or ``lambda``
-            and ``k`` to label the case ``"(λ=50, k=10)"``.
+            per arm joint, dimensionless as in :mod:`smc_mm.metrics`).  Optional:
+            ``ee_max_error_m`` [m], ``saturated_fraction`` (per joint, 0..1, shown in %),
+            ``joint_names``, and ``label`` or ``lambda`` and ``k`` (label ``"(λ=50, k=10)"``).
         results: The matching :class:`~smc_mm.result.SimulationResult` runs, in the same order;
             adds a panel with the applied torque of the first arm joint of each run.
         window: Time window ``(t_start, t_end)`` [s] of that panel; default: 0.1 s (at most a
@@ -135,7 +140,10 @@ def plot_summary(
     if results is not None and len(results) != len(cases):
         raise ConfigError(f"got {len(results)} results for {len(cases)} cases; give one per case")
     joint_names = [f"joint {j + 1}" for j in range(chatter.shape[1])]
-    if results:
+    given = cases[0].get("joint_names")
+    if isinstance(given, Sequence) and len(given) == len(joint_names):
+        joint_names = [joint_label(str(n)) for n in given]
+    elif results:
         r0 = results[0]
         names = [r0.coordinate_names[i] for i in r0.arm_index if i < len(r0.coordinate_names)]
         if len(names) == len(joint_names):
@@ -163,13 +171,13 @@ def plot_summary(
     ax = axes["chatter"]
     _grouped_bars(ax, chatter, joint_names)
     _maybe_log(ax, chatter)
-    ax.set_ylabel("chattering index")
+    ax.set_ylabel("chattering index [-]")
     ax.set_title("Torque chattering per joint")
 
     ax = axes["margin"]
     _grouped_bars(ax, margin, joint_names)
     ax.axhline(0.0, color="k", linewidth=0.8)
-    ax.set_ylabel("saturation margin")
+    ax.set_ylabel("saturation margin [-]")
     ax.set_title("Saturation margin per joint (0 = at the limit)")
 
     bar_axes = [axes["error"], axes["chatter"], axes["margin"]]
@@ -181,7 +189,7 @@ def plot_summary(
         bar_axes.append(ax)
     for ax in bar_axes:
         ax.set_xticks(x, [_tick(lab) for lab in labels])
-        ax.grid(axis="y", alpha=0.3, which="both")
+        ax.grid(axis="y", alpha=0.3)
     handles, names = axes["chatter"].get_legend_handles_labels()
     fig.legend(handles, names, loc="outside upper right", ncol=len(names), frameon=False)
 
@@ -196,7 +204,7 @@ def _torque_panel(ax, results, labels, window) -> None:
     if not b > a:
         raise ConfigError(f"window must be (t_start, t_end) with t_end > t_start, got {window!r}")
     name = None
-    for result, label in zip(results, labels):
+    for n, (result, label) in enumerate(zip(results, labels)):
         t = np.asarray(result.t)
         keep = (t >= a) & (t <= b)
         if not keep.any():
@@ -207,7 +215,8 @@ def _torque_panel(ax, results, labels, window) -> None:
         j = int(np.asarray(result.arm_index)[0])
         if name is None and j < len(result.coordinate_names):
             name = joint_label(result.coordinate_names[j])
-        ax.plot(t[keep], np.asarray(result.tau_applied)[keep, j], linewidth=1.0, label=label)
+        tau = np.asarray(result.tau_applied)[keep, j]
+        ax.plot(t[keep], tau, linewidth=1.0, label=label, zorder=3 + len(results) - n)  # 1st on top
     ax.set_xlim(a, b)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("applied torque [N m]")
