@@ -143,6 +143,19 @@ class JointReference:
     base: PathSample
     ik: str = ""
 
+    def __post_init__(self) -> None:
+        n = np.shape(self.t)[0] if np.ndim(self.t) == 1 else -1
+        if n < 0:
+            raise ConfigError(f"t must be 1-D (N,), got shape {np.shape(self.t)}")
+        shape = np.shape(self.z)
+        if len(shape) != 2 or shape[0] != n:
+            raise ConfigError(f"z must have shape ({n}, nv), got {shape}")
+        for name in ("zd", "zdd"):
+            if np.shape(getattr(self, name)) != shape:
+                raise ConfigError(
+                    f"{name} must have the shape of z {shape}, got {np.shape(getattr(self, name))}"
+                )
+
     @property
     def n(self) -> int:
         """Number of samples N."""
