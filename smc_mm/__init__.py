@@ -1,0 +1,84 @@
+"""smc_mm: sliding-mode trajectory tracking of URDF mobile manipulators on Pinocchio.
+
+Layers, each importing only those below it:
+
+1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
+   :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`;
+2. robot model (Pinocchio): :mod:`~smc_mm.robot`, :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
+   :mod:`~smc_mm.reference`;
+3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
+   :mod:`~smc_mm.simulator`;
+4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.runner`, :mod:`~smc_mm.report`,
+   :mod:`~smc_mm.paper`;
+5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat), :mod:`~smc_mm.cli`.
+"""
+
+from __future__ import annotations
+
+from .actuators import PAPER_ARM_LIMITS, ActuatorLimits, TorqueSpeedLimit
+from .controllers import (
+    ComputedTorqueController,
+    Controller,
+    PDGains,
+    SlidingModeController,
+    SmcGains,
+)
+from .errors import (
+    ConfigError,
+    FrameError,
+    ResultFileError,
+    ScenarioFileError,
+    SimulationDivergedError,
+    SmcMmError,
+    UnreachableError,
+    UrdfError,
+    ViewerError,
+)
+from .metrics import TrackingMetrics, compute_metrics
+from .reference import JointReference, joint_reference
+from .result import SimulationResult
+from .robot import ModelVariant, RobotModel
+from .scenario import Scenario, load_scenario
+from .simulator import SimulationConfig, initial_state, simulate
+from .switching import SWITCHING_FUNCTIONS, switching_function
+from .trajectories import CirclePath, PathSample, StraightLinePath
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PAPER_ARM_LIMITS",
+    "SWITCHING_FUNCTIONS",
+    "ActuatorLimits",
+    "CirclePath",
+    "ComputedTorqueController",
+    "ConfigError",
+    "Controller",
+    "FrameError",
+    "JointReference",
+    "ModelVariant",
+    "PDGains",
+    "PathSample",
+    "ResultFileError",
+    "RobotModel",
+    "Scenario",
+    "ScenarioFileError",
+    "SimulationConfig",
+    "SimulationDivergedError",
+    "SimulationResult",
+    "SlidingModeController",
+    "SmcGains",
+    "SmcMmError",
+    "StraightLinePath",
+    "TorqueSpeedLimit",
+    "TrackingMetrics",
+    "UnreachableError",
+    "UrdfError",
+    "ViewerError",
+    "__version__",
+    "compute_metrics",
+    "initial_state",
+    "joint_reference",
+    "load_scenario",
+    "simulate",
+    "switching_function",
+]

@@ -42,7 +42,7 @@ class SimulationDivergedError(SmcMmError, RuntimeError):
 
 
 class ResultFileError(SmcMmError, OSError):
-    """A saved result file is missing, unreadable, or from an unknown format."""
+    """A result or output file cannot be read or written (missing, damaged, unknown format)."""
 
 
 class ViewerError(SmcMmError, RuntimeError):

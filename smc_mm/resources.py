@@ -15,7 +15,7 @@ _PACKAGE = "smc_mm"
 
 
 def _data_path(*parts: str) -> Path:
-    return Path(str(resources.files(_PACKAGE).joinpath(*parts)))
+    return Path(str(resources.files(_PACKAGE).joinpath("/".join(parts))))
 
 
 def packaged_urdf(name: str = "mm2link.urdf") -> Path:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import zipfile
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -184,4 +184,3 @@ class SimulationResult:
         return f"SimulationResult(N={n}, t={span}, coordinates={list(self.coordinate_names)})"
 
 
-assert {f.name for f in fields(SimulationResult)} >= set(_ARRAYS)

@@ -9,7 +9,7 @@ configuration maps to the coordinates the controller tracks.  Kinds:
 
 from __future__ import annotations
 
-from .base import Base, base_from_kind, BASE_KINDS
+from .base import BASE_KINDS, Base, base_from_kind
 from .fixed import FixedBase
 from .planar import PlanarBase
 

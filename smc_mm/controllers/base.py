@@ -98,7 +98,7 @@ class Controller(abc.ABC):
         return e, ed
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u (list or array)."""
+        """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u (list or array)."""
         if self._planar:
             if self._fast:
                 u = list(u)

@@ -125,7 +125,7 @@ class SlidingModeController(Controller):
         return self.inverse_dynamics(q, v, u)
 
     def sliding_variables(self, e: np.ndarray, ed: np.ndarray) -> np.ndarray:
-        """s = edot + lambda e for error histories (N, nv)."""
+        """S = edot + lambda e for error histories (N, nv)."""
         return ed + self.lam * e
 
     def describe(self) -> dict:

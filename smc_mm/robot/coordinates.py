@@ -4,7 +4,7 @@ The controller tracks one scalar coordinate :math:`z_i` per velocity entry of th
 
 - a revolute or prismatic joint (``nq = nv = 1``): :math:`z = q`, :math:`\dot z = v`;
 - a continuous joint (``nq = 2``: :math:`\cos\theta, \sin\theta`): :math:`z = \theta`
-  (wrapped to :math:`(-\pi, \pi]`), :math:`\dot z = v`;
+  (from ``arctan2``, in :math:`(-\pi, \pi]`), :math:`\dot z = v`;
 - the planar root (``nq = 4``, ``nv = 3``): :math:`z = (x, y, \psi)` in the WORLD frame, while
   Pinocchio's :math:`v = (v_x, v_y, \omega)` is in the base's LOCAL frame, so
 
@@ -14,7 +14,8 @@ The controller tracks one scalar coordinate :math:`z_i` per velocity entry of th
      \dot v_{xy} = R(\psi)^T \ddot{p}_{xy} - \omega J v_{xy},
      \quad J = \begin{bmatrix}0 & -1\\ 1 & 0\end{bmatrix}.
 
-Angular coordinates (yaw, continuous joints) are compared with :func:`wrap_angle`.
+Angular coordinates (yaw, continuous joints) are compared with :func:`wrap_angle`, which
+maps differences to :math:`[-\pi, \pi)`.
 Every function here accepts a single state (1-D) or a batch (shape ``(N, nq)``).
 """
 
@@ -136,6 +137,7 @@ class CoordinateMap:
     def tangent_acceleration(self, q: np.ndarray, v: np.ndarray, zdd: np.ndarray) -> np.ndarray:
         """Pinocchio acceleration dv/dt that realises coordinate accelerations zdd."""
         q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
         a = np.array(zdd, dtype=float, copy=True)
         if self.planar is not None:
             iq, iv = self.planar
@@ -149,7 +151,9 @@ class CoordinateMap:
     def coordinate_accelerations(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """Coordinate accelerations zdd from Pinocchio's (q, v, dv/dt) (inverse of the above)."""
         q = np.asarray(q, dtype=float)
-        zdd = np.array(a, dtype=float, copy=True)
+        v = np.asarray(v, dtype=float)
+        a = np.asarray(a, dtype=float)
+        zdd = np.array(a, copy=True)
         if self.planar is not None:
             iq, iv = self.planar
             c, s = q[..., iq + 2], q[..., iq + 3]

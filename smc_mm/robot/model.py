@@ -41,6 +41,12 @@ def _load_pinocchio_model(urdf_path: Path, base: Base):
 
 
 def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
+    unknown = set(variant.joint_mass_scale) - set(model.names[1:])
+    if unknown:
+        raise ConfigError(
+            f"joint_mass_scale names unknown joint(s) {sorted(unknown)}; "
+            f"joints: {', '.join(model.names[1:])}"
+        )
     for jid in range(1, model.njoints):
         name = model.names[jid]
         default = 1.0 if name == "root_joint" else variant.mass_scale
@@ -56,15 +62,8 @@ def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
         payload = pin.Inertia(
             variant.payload_mass, np.zeros(3), np.eye(3) * 0.4 * variant.payload_mass * r * r
         )
-        model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + frame.placement.act(
-            payload
-        )
-    unknown = set(variant.joint_mass_scale) - set(model.names[1:])
-    if unknown:
-        raise ConfigError(
-            f"joint_mass_scale names unknown joint(s) {sorted(unknown)}; "
-            f"joints: {', '.join(model.names[1:])}"
-        )
+        parent = frame.parentJoint
+        model.inertias[parent] = model.inertias[parent] + frame.placement.act(payload)
 
 
 class RobotModel:
@@ -168,12 +167,12 @@ class RobotModel:
 
     @property
     def base_v_index(self) -> np.ndarray:
-        """v indices of the base coordinates (empty for a fixed base)."""
+        """V indices of the base coordinates (empty for a fixed base)."""
         return np.arange(self.base.nv, dtype=np.intp)
 
     @property
     def arm_v_index(self) -> np.ndarray:
-        """v indices of the arm joints."""
+        """V indices of the arm joints."""
         return np.arange(self.base.nv, self.nv, dtype=np.intp)
 
     def joint_q_index(self, name: str) -> int:
@@ -202,7 +201,7 @@ class RobotModel:
         return pin.neutral(self.model)
 
     def integrate(self, q: np.ndarray, dv: np.ndarray) -> np.ndarray:
-        """q (+) dv on the configuration manifold (``pin.integrate``)."""
+        """Q (+) dv on the configuration manifold (``pin.integrate``)."""
         return pin.integrate(self.model, q, dv)
 
     def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
@@ -221,7 +220,7 @@ class RobotModel:
         return pin.nonLinearEffects(self.model, self.data, q, v).copy()
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """tau = M(q) a + h(q, v) (RNEA)."""
+        """Tau = M(q) a + h(q, v) (RNEA)."""
         return pin.rnea(self.model, self.data, q, v, a).copy()
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:

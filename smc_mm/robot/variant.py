@@ -32,7 +32,7 @@ class ModelVariant:
     """
 
     mass_scale: float = 1.0
-    joint_mass_scale: Mapping[str, float] = field(default_factory=dict)
+    joint_mass_scale: Mapping[str, float] = field(default_factory=dict, hash=False)
     payload_mass: float = 0.0
     payload_radius: float = 0.0
 

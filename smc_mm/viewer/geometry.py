@@ -119,7 +119,8 @@ def urdf_visual_shapes(urdf_path: str | Path) -> list[VisualShape]:
                 offset = origin @ np.diag([*np.broadcast_to(np.asarray(scale, float), 3), 1.0])
             else:
                 continue
-            shapes.append(VisualShape(link.name, shape, _rgba(visual.material, named), offset, source))
+            rgba = _rgba(visual.material, named)
+            shapes.append(VisualShape(link.name, shape, rgba, offset, source))
     return shapes
 
 
@@ -131,7 +132,8 @@ class RobotVisuals:
     """The robot drawn in a meshcat viewer, posed from Pinocchio configurations.
 
     Args:
-        viewer: A ``meshcat.Visualizer`` (live server or :class:`~smc_mm.viewer.recorder.SceneRecorder`).
+        viewer: A ``meshcat.Visualizer`` (served live, or recording into a
+            :class:`~smc_mm.viewer.recorder.SceneRecorder`).
         robot: The :class:`smc_mm.robot.RobotModel` whose URDF is drawn.
         prefix: Path of the robot below the viewer's root.
 

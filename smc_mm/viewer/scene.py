@@ -1,4 +1,4 @@
-"""The replay scene of one result: robot, paths, saturation marker and camera.
+r"""The replay scene of one result: robot, paths, saturation marker and camera.
 
 Paths below the viewer's root (``/meshcat``):
 
@@ -6,7 +6,7 @@ Paths below the viewer's root (``/meshcat``):
 - ``smc_mm/paths/ee_ref``, ``ee``, ``base``: the end-effector reference path, the actual
   end-effector path and the actual base path, as polylines;
 - ``smc_mm/saturation``: a translucent red sphere around the end effector, shown at the frames
-  where some actuator saturates, :math:`\\exists i: |\\tau_{cmd,i}| > \\tau_{limit,i}`.
+  where some actuator saturates, :math:`\exists i: |\tau_{cmd,i}| > \tau_{limit,i}`.
 """
 
 from __future__ import annotations

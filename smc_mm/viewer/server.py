@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from ..errors import ConfigError, ViewerError
 from .backend import require_meshcat
@@ -71,10 +72,14 @@ class MeshcatServer:
         cmd = [sys.executable, "-u", "-m", "smc_mm.viewer.server"]
         if port is not None:
             cmd += ["--port", str(port)]
+        env = dict(os.environ)  # the child must import this very smc_mm, installed or not
+        root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
         self._stderr = tempfile.TemporaryFile()
         self.process = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=self._stderr, stdin=subprocess.DEVNULL
+            cmd, stdout=subprocess.PIPE, stderr=self._stderr, stdin=subprocess.DEVNULL, env=env
         )
+        self._out = b""
         try:
             self.zmq_url = self._read_value("zmq_url=", timeout)
             self.web_url = self._read_value("web_url=", timeout)
@@ -84,22 +89,26 @@ class MeshcatServer:
         self._visualizer = None
 
     def _read_value(self, key: str, timeout: float) -> str:
+        """Read the child's stdout (unbuffered, via select) up to the line ``key...``."""
         deadline = time.monotonic() + timeout
         stdout = self.process.stdout
         assert stdout is not None
+        fd = stdout.fileno()
         while True:
-            left = deadline - time.monotonic()
-            ready, _, _ = select.select([stdout], [], [], max(0.0, min(left, 0.5)))
-            if ready:
-                line = stdout.readline().decode("utf-8", "replace").strip()
+            lines = self._out.split(b"\n")
+            for i, raw in enumerate(lines[:-1]):
+                line = raw.decode("utf-8", "replace").strip()
                 if line.startswith(key):
+                    self._out = b"\n".join(lines[i + 1:])
                     return line[len(key):]
-                if line:
-                    continue
-            if self.process.poll() is not None:
+            left = deadline - time.monotonic()
+            ready, _, _ = select.select([fd], [], [], max(0.0, min(left, 0.5)))
+            chunk = os.read(fd, 4096) if ready else b""
+            self._out += chunk
+            if not chunk and self.process.poll() is not None:
                 self._stderr.seek(0)
-                lines = self._stderr.read().decode("utf-8", "replace").strip().splitlines()
-                reason = lines[-1] if lines else f"exit code {self.process.returncode}"
+                err = self._stderr.read().decode("utf-8", "replace").strip().splitlines()
+                reason = err[-1] if err else f"exit code {self.process.returncode}"
                 raise ViewerError(f"the meshcat server did not start: {reason}")
             if left <= 0:
                 raise ViewerError(f"the meshcat server did not start within {timeout:g} s")

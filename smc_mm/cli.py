@@ -1,0 +1,137 @@
+"""The ``smc-mm`` command line.
+
+Commands::
+
+    smc-mm paper --out DIR            the paper's four gain cases on the packaged scenario
+    smc-mm run SCENARIO.toml --out DIR    any scenario file (one case, or its [[cases]])
+    smc-mm replay RESULT [--html FILE]    live meshcat replay, or a standalone HTML file
+
+Errors are one line on stderr (``error: ...``) with exit code 1; bad usage exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from .errors import SmcMmError
+
+__all__ = ["main"]
+
+
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--no-replay", action="store_true", help="do not write HTML replays")
+    p.add_argument("--no-figures", action="store_true", help="do not write figures")
+    p.add_argument("--replay-fps", type=float, default=30.0, metavar="N",
+                   help="frames per second of the HTML replays (default 30)")
+    p.add_argument("--quiet", action="store_true", help="print only the results table")
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .viewer.cli import add_replay_parser
+
+    parser = argparse.ArgumentParser(
+        prog="smc-mm",
+        description="Sliding-mode trajectory tracking of URDF mobile manipulators.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = sub.add_parser("paper", help="reproduce the paper's four gain cases",
+                       description="Run the paper's four (lambda, k) cases on the packaged "
+                                   "scenario and check its claims.")
+    _add_output_options(p)
+    p.set_defaults(func=_cmd_paper)
+    r = sub.add_parser("run", help="run a scenario file",
+                       description="Run a scenario TOML file (see examples/ and "
+                                   "smc_mm/scenarios/paper.toml for the keys).")
+    r.add_argument("scenario", type=Path, help="scenario TOML file")
+    _add_output_options(r)
+    r.set_defaults(func=_cmd_run)
+    add_replay_parser(sub)
+    return parser
+
+
+def _check_out(path: Path) -> None:
+    from .errors import ConfigError
+
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"--out {path} exists and is not a folder")
+
+
+def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
+    from .errors import ConfigError
+    from .report import format_table, write_report
+    from .runner import run_cases
+
+    _check_out(args.out)
+    if not args.replay_fps > 0:
+        raise ConfigError(f"--replay-fps must be > 0, got {args.replay_fps!r}")
+
+    def progress(i, n, case):
+        if not args.quiet:
+            print(f"[{i + 1}/{n}] simulating {case.label} ...", file=sys.stderr, flush=True)
+
+    runs = run_cases(scenario, progress)
+    extra = extra_fn(runs, scenario) if extra_fn else None
+    if not args.quiet:
+        print("writing results, figures and replays ...", file=sys.stderr, flush=True)
+    records = write_report(
+        args.out, scenario, runs, figures=not args.no_figures, replay=not args.no_replay,
+        replay_fps=args.replay_fps, extra=extra,
+    )
+    print(f"scenario: {scenario.name} ({scenario.source}); errors after t >= {scenario.transient:g} s")
+    print(format_table(records))
+    return records
+
+
+def _cmd_paper(args) -> int:
+    from .paper import check_claims, paper_scenario_path
+    from .report import case_record
+    from .scenario import load_scenario
+
+    scenario = load_scenario(paper_scenario_path())
+
+    def claims(runs, scen):
+        recs = [case_record(c, r, scen.transient) for c, r in runs]
+        return {"claims": [c._asdict() for c in check_claims(recs)]}
+
+    records = _run_and_report(scenario, args, claims)
+    print("\nthe paper's claims:")
+    for c in check_claims(records):
+        print(f"  [{'holds' if c.holds else 'FAILS'}] {c.claim}: {c.detail}")
+    print(f"\nwrote {args.out / 'metrics.json'}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    _run_and_report(scenario, args)
+    print(f"\nwrote {args.out / 'metrics.json'}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``smc-mm``; returns the exit code."""
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except SmcMmError as exc:
+        msg = " ".join(str(exc).split("\n"))
+        print(f"error: {msg}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        print(f"error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

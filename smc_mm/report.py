@@ -1,0 +1,121 @@
+"""Writing a set of runs to a folder: metrics.json, results, figures, replays, a table.
+
+Layout of ``OUT``::
+
+    OUT/metrics.json            {"scenario": {...}, "cases": [{...}, ...], ...}
+    OUT/summary.png             one figure over all cases
+    OUT/<case>/result.npz       the SimulationResult (smc-mm replay reads it)
+    OUT/<case>/paths.png, torques.png, angles.png, errors.png
+    OUT/<case>/replay.html      standalone meshcat replay (unless replay=False)
+
+Every file is written atomically; all simulations finish before the first file is written,
+so a run that fails leaves no output behind.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+from .atomic import write_text_atomic
+from .controllers import SmcGains
+from .metrics import compute_metrics
+from .result import SimulationResult
+from .scenario import CaseSpec, Scenario
+
+__all__ = ["case_record", "case_slug", "format_table", "write_report"]
+
+
+def case_slug(case: CaseSpec, index: int) -> str:
+    """A folder name for a case, e.g. ``"01_lambda50_k10"``."""
+    text = re.sub(r"[^A-Za-z0-9.]+", "_", case.label.replace("=", "")).strip("_")
+    return f"{index + 1:02d}_{text or 'case'}"
+
+
+def _scalar_or_list(x):
+    if isinstance(x, tuple):
+        return x[0] if len(set(x)) == 1 else list(x)
+    return x
+
+
+def case_record(case: CaseSpec, result: SimulationResult, transient: float) -> dict:
+    """One entry of metrics.json: the case's gains and its metrics."""
+    g = case.controller.gains
+    rec: dict = {"label": case.label, "law": case.controller.law}
+    if isinstance(g, SmcGains):
+        rec.update(
+            {
+                "lambda": _scalar_or_list(g.lam),
+                "k": _scalar_or_list(g.k),
+                "switching": g.switching,
+                "boundary": _scalar_or_list(g.boundary),
+            }
+        )
+    else:
+        rec.update({"kp": _scalar_or_list(g.kp), "kd": _scalar_or_list(g.kd)})
+    rec.update(compute_metrics(result, transient).to_dict())
+    return rec
+
+
+def format_table(records: Sequence[dict]) -> str:
+    """A fixed-width results table (errors in mm, chattering, margins, saturated share in %)."""
+    head = (
+        f"{'case':<22} {'ee RMS':>9} {'ee max':>9} {'chat j1':>8} {'chat j2':>8} "
+        f"{'margin j1':>9} {'margin j2':>9} {'sat% j1':>8} {'sat% j2':>8}"
+    )
+    units = f"{'':<22} {'[mm]':>9} {'[mm]':>9} {'[-]':>8} {'[-]':>8} {'[-]':>9} {'[-]':>9} {'':>8} {'':>8}"
+    lines = [head, units, "-" * len(head)]
+    for r in records:
+        ch = list(r["chattering_index"]) + [float("nan")] * 2
+        mg = list(r["saturation_margin"]) + [float("nan")] * 2
+        sf = list(r["saturated_fraction"]) + [float("nan")] * 2
+        lines.append(
+            f"{r['label']:<22} {1e3 * r['ee_rms_error_m']:>9.4f} {1e3 * r['ee_max_error_m']:>9.4f} "
+            f"{ch[0]:>8.3g} {ch[1]:>8.3g} {mg[0]:>9.3f} {mg[1]:>9.3f} "
+            f"{100 * sf[0]:>8.2f} {100 * sf[1]:>8.2f}"
+        )
+    return "\n".join(lines)
+
+
+def write_report(
+    out_dir: str | Path,
+    scenario: Scenario,
+    runs: Sequence[tuple[CaseSpec, SimulationResult]],
+    *,
+    figures: bool = True,
+    replay: bool = True,
+    replay_fps: float = 30.0,
+    extra: dict | None = None,
+) -> list[dict]:
+    """Write metrics.json, per-case results, figures and replays; return the case records."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    records = []
+    for i, (case, result) in enumerate(runs):
+        slug = case_slug(case, i)
+        rec = case_record(case, result, scenario.transient)
+        rec["dir"] = slug
+        rec["result_file"] = f"{slug}/result.npz"
+        result.save(out / slug / "result.npz")
+        if figures:
+            from .plotting import plot_case, save_figures
+
+            paths = save_figures(plot_case(result, title=f"({case.label})"), out / slug)
+            rec["figures"] = [f"{slug}/{p.name}" for p in paths]
+        if replay:
+            from .viewer import write_case_replay
+
+            write_case_replay(result, out / slug / "replay.html", fps=replay_fps)
+            rec["replay"] = f"{slug}/replay.html"
+        records.append(rec)
+    if figures:
+        from .plotting import plot_summary, save_figures
+
+        fig = plot_summary(records, [r for _, r in runs])
+        save_figures({"summary": fig}, out)
+    doc = {"scenario": scenario.describe(), "transient_s": scenario.transient, "cases": records}
+    doc.update(extra or {})
+    write_text_atomic(out / "metrics.json", json.dumps(doc, indent=2, allow_nan=True) + "\n")
+    return records

@@ -1,0 +1,102 @@
+"""From a scenario to simulation results: build the models, the reference and the controller."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .actuators import ActuatorLimits
+from .controllers import ComputedTorqueController, Controller, SlidingModeController
+from .errors import ConfigError
+from .reference import JointReference, joint_reference
+from .result import SimulationResult
+from .robot import RobotModel
+from .scenario import CaseSpec, ControllerSpec, Scenario
+from .simulator import initial_state, simulate
+
+__all__ = ["Prepared", "make_controller", "prepare", "run_case", "run_cases"]
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Everything a scenario's runs share: plant, nominal model, reference, limits, start."""
+
+    plant: RobotModel
+    nominal: RobotModel
+    reference: JointReference
+    actuators: ActuatorLimits
+    q0: np.ndarray
+    v0: np.ndarray
+
+
+def _by_name(names, values: dict[str, float], what: str) -> np.ndarray:
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise ConfigError(f"{what} names unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}")
+    return np.array([values.get(n, 0.0) for n in names], dtype=float)
+
+
+def prepare(scenario: Scenario) -> Prepared:
+    """Build the models and the reference of a scenario (all validation happens here).
+
+    Raises:
+        UrdfError, FrameError, ConfigError, UnreachableError: see the called constructors.
+    """
+    plant = RobotModel(scenario.urdf, scenario.base, scenario.ee_frame, scenario.plant)
+    nominal = plant.with_variant(scenario.nominal)
+    t = scenario.simulation.time_grid()
+    reference = joint_reference(
+        plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow
+    )
+    actuators = ActuatorLimits.from_mapping(plant.coordinate_names, dict(scenario.actuators))
+    names = plant.coordinate_names
+    q0, v0 = initial_state(
+        plant,
+        reference,
+        _by_name(names, dict(scenario.initial_offset), "initial.offset"),
+        _by_name(names, dict(scenario.initial_rate_offset), "initial.rate_offset"),
+    )
+    return Prepared(plant, nominal, reference, actuators, q0, v0)
+
+
+def make_controller(spec: ControllerSpec, nominal: RobotModel) -> Controller:
+    """The controller of a spec, on the nominal model."""
+    if spec.law == "smc":
+        return SlidingModeController(nominal, spec.gains)
+    if spec.law == "computed_torque":
+        return ComputedTorqueController(nominal, spec.gains)
+    raise ConfigError(f"unknown control law {spec.law!r}; valid: computed_torque, smc")
+
+
+def run_case(scenario: Scenario, case: CaseSpec, prepared: Prepared | None = None) -> SimulationResult:
+    """Simulate one case of a scenario."""
+    p = prepared if prepared is not None else prepare(scenario)
+    controller = make_controller(case.controller, p.nominal)
+    meta = {"scenario": scenario.describe(), "case": {"label": case.label, **case.controller.describe()}}
+    return simulate(
+        p.plant, controller, p.reference, p.actuators, scenario.simulation, p.q0, p.v0, meta
+    )
+
+
+def scenario_cases(scenario: Scenario) -> tuple[CaseSpec, ...]:
+    """The scenario's sweep, or its single controller as one case."""
+    if scenario.cases:
+        return scenario.cases
+    from .scenario import _default_label
+
+    return (CaseSpec(_default_label(scenario.controller), scenario.controller),)
+
+
+def run_cases(scenario: Scenario, progress=None) -> list[tuple[CaseSpec, SimulationResult]]:
+    """Simulate every case; controllers are all built (and validated) before the first run."""
+    p = prepare(scenario)
+    cases = scenario_cases(scenario)
+    for case in cases:
+        make_controller(case.controller, p.nominal)
+    out = []
+    for i, case in enumerate(cases):
+        if progress is not None:
+            progress(i, len(cases), case)
+        out.append((case, run_case(scenario, case, p)))
+    return out
