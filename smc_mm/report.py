@@ -113,7 +113,10 @@ def write_report(
     if figures:
         from .plotting import plot_summary, save_figures
 
-        fig = plot_summary(records, [r for _, r in runs])
+        # The start-up correction is where the gain cases differ most; label with Greek letters.
+        t_end = min(0.5, float(runs[0][1].t[-1])) if runs else 0.5
+        shown = [{**r, "label": r["label"].replace("lambda", "λ")} for r in records]
+        fig = plot_summary(shown, [r for _, r in runs], window=(0.0, t_end))
         save_figures({"summary": fig}, out)
     doc = {"scenario": scenario.describe(), "transient_s": scenario.transient, "cases": records}
     doc.update(extra or {})

@@ -58,7 +58,7 @@ class Controller(abc.ABC):
         self._fast = bool(simple)
         self._nb = 3 if self._planar else 0
         self._cm = cm
-        self._state: tuple[list[float], list[float]] | None = None
+        self._base_state: tuple[float, ...] | None = None
 
     # -- errors in tracked coordinates ------------------------------------------------
     # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
@@ -83,10 +83,10 @@ class Controller(abc.ABC):
             return e.tolist(), (cm.rates(q, v) - np.asarray(zd_ref)).tolist()
         ql = q.tolist()
         vl = v.tolist()
-        self._state = (ql, vl)  # reused by inverse_dynamics on the same state
         if self._nb:
             c, s = ql[2], ql[3]
             vx, vy = vl[0], vl[1]
+            self._base_state = (c, s, vx, vy, vl[2])  # reused by inverse_dynamics
             dpsi = (math.atan2(s, c) - z_ref[2] + math.pi) % _TWO_PI - math.pi
             e = [ql[0] - z_ref[0], ql[1] - z_ref[1], dpsi]
             e += map(_sub, ql[4:], z_ref[3:])
@@ -98,20 +98,25 @@ class Controller(abc.ABC):
         return e, ed
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u (list or array)."""
+        """tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
+
+        A list ``u`` is modified in place.  On the fast path the base rotation and velocity
+        come from the :meth:`tracking_error` call on the same state.
+        """
         if self._planar:
-            if self._fast:
-                u = list(u)
-                ql, vl = self._state if self._state is not None else (q.tolist(), v.tolist())
-                self._state = None
-                c, s = ql[2], ql[3]
-                vx, vy, w = vl[0], vl[1], vl[2]
+            if self._fast and isinstance(u, list):
+                state = self._base_state
+                if state is None:
+                    ql, vl = q.tolist(), v.tolist()
+                    state = (ql[2], ql[3], vl[0], vl[1], vl[2])
+                self._base_state = None
+                c, s, vx, vy, w = state
                 ax, ay = u[0], u[1]
                 u[0] = c * ax + s * ay + w * vy
                 u[1] = -s * ax + c * ay - w * vx
             else:
                 u = self._cm.tangent_acceleration(q, v, np.asarray(u, dtype=float))
-        return pin.rnea(self._pin_model, self._pin_data, q, v, np.asarray(u, dtype=float))
+        return pin.rnea(self._pin_model, self._pin_data, q, v, np.array(u, dtype=float))
 
     # -- interface ---------------------------------------------------------------------
     @abc.abstractmethod

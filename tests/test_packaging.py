@@ -1,0 +1,56 @@
+"""The package data travels with the package: a built wheel holds the URDFs and scenarios."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("wheel")
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out), str(ROOT)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (whl,) = out.glob("smc_mm-*.whl")
+    return whl
+
+
+def test_wheel_contains_package_data(wheel):
+    """The wheel ships the paper URDF, the paper scenario and the console script."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "smc_mm/urdf/mm2link.urdf" in names
+    assert "smc_mm/scenarios/paper.toml" in names
+    entry = next(n for n in names if n.endswith("entry_points.txt"))
+    assert "smc-mm = smc_mm.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
+
+
+def test_installed_wheel_finds_its_urdf(wheel, tmp_path):
+    """Unpacked outside the source tree, packaged_urdf() and the paper scenario resolve to real files."""
+    target = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(target)
+    code = (
+        "import smc_mm, sys; from smc_mm.resources import packaged_urdf, packaged_scenario;"
+        "assert 'site' in smc_mm.__file__, smc_mm.__file__;"
+        "print(packaged_urdf().is_file(), packaged_scenario().is_file())"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"},
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["True", "True"]
