@@ -135,7 +135,12 @@ class ReplayScene:
         return pose
 
     def _set_camera(self) -> None:
-        """Look at the middle of all paths from the front-left, above (z up, base along +x)."""
+        """Centre the view on all paths, seen from the front-left, above (z up, base along +x).
+
+        meshcat 0.3.2's orbit controls always look at the world origin, so instead of moving
+        the camera's target the drawn content, the grid and the axes are all shifted by
+        ``-centre`` (horizontally); the camera then sits at a fixed offset from the origin.
+        """
         r = self.result
         pts = [np.asarray(r.ee_ref, float), np.asarray(r.ee_pos, float)]
         base = np.asarray(r.base_pose, float)
@@ -145,12 +150,15 @@ class ReplayScene:
         allp = allp[np.all(np.isfinite(allp), axis=1)]
         lo, hi = (allp.min(axis=0), allp.max(axis=0)) if len(allp) else (np.zeros(3), np.ones(3))
         center = 0.5 * (lo + hi)
+        self.offset = np.array([-center[0], -center[1], 0.0])
         size = max(float(np.linalg.norm(hi - lo)), 1.0)
-        offset = size * np.array([0.35, -1.1, 0.75])  # world frame: from -y, in front, above
+        eye = size * np.array([0.35, -1.1, 0.75]) + [0.0, 0.0, center[2]]  # from -y, above
         tf = require_meshcat().transformations
-        self.viewer["/Cameras/default"].set_transform(tf.translation_matrix(center))
-        # the camera's "rotated" frame has y up: world (x, y, z) is local (x, z, -y)
-        local = [float(offset[0]), float(offset[2]), float(-offset[1])]
+        shift = tf.translation_matrix(self.offset)
+        for path in (self.prefix, "/Grid", "/Axes"):
+            self.viewer[path].set_transform(shift)
+        # the camera's parent frame "rotated" has y up: world (x, y, z) is local (x, z, -y)
+        local = [float(eye[0]), float(eye[2]), float(-eye[1])]
         self.viewer["/Cameras/default/rotated/<object>"].set_property("position", local)
 
     def show(self, k: int) -> None:

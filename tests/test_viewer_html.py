@@ -1,0 +1,163 @@
+"""Standalone HTML replays: written atomically, small, and playing in a real (headless) browser."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from browser import browser_page, canvas_is_webgl, changed_fraction, hue_pixels, next_frames
+from browser import screenshot as take_screenshot
+from test_viewer_scene import synthetic_result
+
+from smc_mm.errors import ConfigError, ResultFileError
+
+pytest.importorskip("meshcat")
+
+ORANGE = (242, 140, 38)  # link_1's material, 0.95 0.55 0.15
+NODE = "viewer.scene_tree.find(['meshcat', 'smc_mm', {}]).object"
+
+
+def seek(page, t: float) -> None:
+    """Pause meshcat's animation, move it to clip time t [s] and let it render."""
+    page.evaluate("(t) => { viewer.animator.pause(); viewer.animator.seek(t); }", t)
+    next_frames(page)
+
+
+def open_replay(page, path) -> None:
+    page.goto(path.as_uri())
+    page.wait_for_function("() => window.smcMmCommands > 0 && viewer.animator.duration > 0")
+
+
+@pytest.fixture(scope="module")
+def replay_file(tmp_path_factory):
+    from smc_mm.viewer import write_html_replay
+
+    path = tmp_path_factory.mktemp("html") / "replay.html"
+    return write_html_replay(synthetic_result(), path, fps=30)
+
+
+def test_paper_length_replay_is_small(tmp_path):
+    """A 10 s run sampled at 1 kHz, at the default 30 fps, stays far below 5 MB."""
+    from smc_mm.viewer import write_html_replay
+
+    path = write_html_replay(synthetic_result(duration=10.0, dt=1e-3), tmp_path / "r.html")
+    assert path == tmp_path / "r.html"
+    assert path.stat().st_size < 2.5e6
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.html"]  # no temporary left over
+
+
+def test_fps_sets_the_number_of_keyframes(tmp_path):
+    """Halving fps halves the animation payload (keyframes), not the viewer script."""
+    from smc_mm.viewer.html import render_html_replay
+
+    r = synthetic_result(duration=10.0, dt=1e-2)
+    base = len(render_html_replay(r, fps=1.0))
+    sizes = [len(render_html_replay(r, fps=f)) - base for f in (20.0, 40.0)]
+    assert sizes[1] == pytest.approx(2 * sizes[0], rel=0.05)
+
+
+def test_bad_fps_is_rejected_before_writing(tmp_path):
+    """fps <= 0 raises ConfigError and writes nothing."""
+    from smc_mm.viewer import write_html_replay
+
+    with pytest.raises(ConfigError, match="fps"):
+        write_html_replay(synthetic_result(), tmp_path / "r.html", fps=0)
+    assert not (tmp_path / "r.html").exists()
+
+
+def test_robot_that_cannot_be_rebuilt_is_a_result_error(tmp_path):
+    """A result whose URDF is gone names the missing file."""
+    from smc_mm.viewer import write_html_replay
+
+    r = synthetic_result()
+    r.metadata["robot"]["urdf"] = str(tmp_path / "gone.urdf")
+    with pytest.raises(ResultFileError, match="gone.urdf"):
+        write_html_replay(r, tmp_path / "r.html")
+
+
+@pytest.mark.browser
+def test_html_replay_renders_and_animates(replay_file):
+    """WebGL draws the robot (its orange link is on screen); two animation times look different."""
+    with browser_page() as page:
+        open_replay(page, replay_file)
+        assert canvas_is_webgl(page)
+        assert page.evaluate("() => viewer.animator.duration") == pytest.approx(2.0)
+        seek(page, 0.0)
+        first = take_screenshot(page)
+        seek(page, 1.6)
+        later = take_screenshot(page)
+        assert first.reshape(-1, 3).std(axis=0).max() > 10  # not a blank canvas
+        assert hue_pixels(first, ORANGE) > 200
+        assert hue_pixels(later, ORANGE) > 200
+        assert changed_fraction(first, later) > 0.005
+        n_links = page.evaluate(f"() => {NODE.format(repr('robot'))}.children.length")
+        assert n_links == 6
+        assert page.js_errors == []
+
+
+@pytest.mark.browser
+def test_saturation_marker_shows_only_while_saturated(replay_file):
+    """The red marker is visible at t = 1.0 s (inside the saturated window) and hidden outside."""
+    with browser_page() as page:
+        open_replay(page, replay_file)
+        visible = f"() => {NODE.format(repr('saturation'))}.visible"
+        seek(page, 0.5)
+        assert page.evaluate(visible) is False
+        seek(page, 1.0)
+        assert page.evaluate(visible) is True
+        seek(page, 1.5)
+        assert page.evaluate(visible) is False
+
+
+@pytest.mark.browser
+def test_link_pose_in_the_browser_matches_the_result(replay_file):
+    """After seeking to t, link_1 sits at the joint-1 position of the stored configuration."""
+    r = synthetic_result()
+    with browser_page() as page:
+        open_replay(page, replay_file)
+        seek(page, 1.0)
+        pos = page.evaluate(f"() => {NODE.format(repr('robot'))}.children"
+                            ".find(c => c.name === 'link_1').position.toArray()")
+        x, y, yaw = r.base_pose[100]
+        np.testing.assert_allclose(pos, [x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3],
+                                   atol=1e-6)
+
+
+@pytest.mark.browser
+def test_example_robot_data_meshes_render(tmp_path):
+    """An STL-mesh robot of example-robot-data loads in the browser with all its triangles."""
+    from test_viewer_geometry import example_robot_data_share
+
+    from smc_mm.robot import RobotModel
+    from smc_mm.viewer.html import render_html_replay
+
+    share = example_robot_data_share()
+    urdf = share / "robots" / "double_pendulum_description" / "urdf" / "double_pendulum.urdf"
+    robot = RobotModel(urdf, base="fixed", ee_frame="link2")
+    n = 21
+    t = np.linspace(0.0, 1.0, n)
+    q = np.column_stack([np.sin(t), np.cos(t)])
+    ee = robot.frame_positions(q)
+    from smc_mm.result import SimulationResult
+
+    r = SimulationResult(
+        t=t, q=q, v=q, z=q, zd=q, z_ref=q, zd_ref=q, zdd_ref=q, tau_cmd=q * 0,
+        tau_applied=q * 0, tau_limit=np.full_like(q, np.inf), s=q * np.nan, ee_pos=ee,
+        ee_ref=ee, base_pose=np.zeros((n, 3)), base_ref=np.zeros((n, 3)),
+        coordinate_names=robot.coordinate_names, arm_index=robot.arm_v_index,
+        metadata={"robot": robot.describe()},
+    )
+    path = tmp_path / "pendulum.html"
+    path.write_text(render_html_replay(r, robot=robot))
+    stl = urdf.parents[1] / "meshes" / "link1.stl"
+    triangles = int.from_bytes(stl.read_bytes()[80:84], "little")
+    with browser_page() as page:
+        open_replay(page, path)
+        count = page.evaluate(
+            "() => viewer.scene_tree.find(['meshcat', 'smc_mm', 'robot', 'link1', 'visual_0',"
+            " '<object>']).object.geometry.attributes.position.count"
+        )
+        assert count == 3 * triangles
+        seek(page, 0.0)
+        img = take_screenshot(page)
+        assert img.reshape(-1, 3).std(axis=0).max() > 10
+        assert page.js_errors == []
