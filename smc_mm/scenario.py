@@ -314,6 +314,14 @@ def scenario_from_dict(data: Mapping, base_dir: Path | None = None, source: str 
     transient = mt.get("transient", float, 1.0)
     if not transient >= 0:
         raise ConfigError(f"{source}: metrics.transient must be >= 0 s, got {transient!r}")
+    # The metrics need two samples t_k >= transient (as in compute_metrics): check before any run.
+    last_but_one = (simulation.n_steps - 1) * simulation.dt
+    if last_but_one < transient - 1e-12:
+        raise ConfigError(
+            f"{source}: metrics.transient = {transient:g} s leaves fewer than 2 samples of the "
+            f"{simulation.duration:g} s run; use a transient <= {last_but_one:g} s or a longer "
+            "simulation.duration"
+        )
     mt.finish()
 
     cases = []
