@@ -32,8 +32,15 @@ def time_simulate(scenario, case, prepared, repeat: int) -> list[float]:
     for _ in range(repeat):
         controller = make_controller(case.controller, prepared.nominal)
         t0 = time.perf_counter()
-        simulate(prepared.plant, controller, prepared.reference, prepared.actuators,
-                 scenario.simulation, prepared.q0, prepared.v0)
+        simulate(
+            prepared.plant,
+            controller,
+            prepared.reference,
+            prepared.actuators,
+            scenario.simulation,
+            prepared.q0,
+            prepared.v0,
+        )
         out.append(time.perf_counter() - t0)
     return out
 
@@ -80,16 +87,23 @@ def main() -> None:
 
     def row(name, samples):
         med = statistics.median(samples)
-        print(f"{name:<44} {1e6 * med / steps:>8.2f} us/step   real-time factor {sim_time / med:>7.1f}"
-              f"   (min {1e6 * min(samples) / steps:.2f}, max {1e6 * max(samples) / steps:.2f})")
+        print(
+            f"{name:<44} {1e6 * med / steps:>8.2f} us/step"
+            f"   real-time factor {sim_time / med:>7.1f}"
+            f"   (min {1e6 * min(samples) / steps:.2f}, max {1e6 * max(samples) / steps:.2f})"
+        )
         return med
 
-    print(f"paper case {case.label!r}: {sim_time:g} s at {scenario.simulation.control_rate:g} Hz "
-          f"= {steps} control steps, median of {args.repeat} runs")
+    print(
+        f"paper case {case.label!r}: {sim_time:g} s at {scenario.simulation.control_rate:g} Hz "
+        f"= {steps} control steps, median of {args.repeat} runs"
+    )
     m_default = row("simulate(), semi-implicit Euler (default)", default)
     m_rk = row("simulate(), RK4 (4 ABA per step)", rk)
     m_floor = row("floor: rnea + aba + integrate calls only", floor)
-    print(f"ratio default / floor: {m_default / m_floor:.2f}   RK4 / default: {m_rk / m_default:.2f}")
+    print(
+        f"ratio default / floor: {m_default / m_floor:.2f}   RK4 / default: {m_rk / m_default:.2f}"
+    )
 
 
 if __name__ == "__main__":

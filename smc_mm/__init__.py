@@ -10,7 +10,8 @@ Layers, each importing only those below it:
    :mod:`~smc_mm.simulator`;
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.runner`, :mod:`~smc_mm.report`,
    :mod:`~smc_mm.paper`;
-5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat), :mod:`~smc_mm.cli`.
+5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat),
+   :mod:`~smc_mm.cli`.
 """
 
 from __future__ import annotations

@@ -87,7 +87,9 @@ class ActuatorLimits:
 
     def __init__(self, limits: Sequence[TorqueSpeedLimit], names: Sequence[str] | None = None):
         self.limits = tuple(limits)
-        self.names = tuple(names) if names is not None else tuple(f"q{i}" for i in range(len(limits)))
+        self.names = (
+            tuple(names) if names is not None else tuple(f"q{i}" for i in range(len(limits)))
+        )
         if len(self.names) != len(self.limits):
             raise ConfigError(f"{len(self.limits)} limits for {len(self.names)} coordinates")
         self.stall = np.array([lim.stall for lim in self.limits], dtype=float)
@@ -106,7 +108,8 @@ class ActuatorLimits:
         unknown = sorted(set(limits) - set(names))
         if unknown:
             raise ConfigError(
-                f"actuator limit for unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}"
+                f"actuator limit for unknown coordinate(s) {unknown}; "
+                f"coordinates: {', '.join(names)}"
             )
         return cls([limits.get(n, TorqueSpeedLimit()) for n in names], names)
 

@@ -41,9 +41,7 @@ class PlantStepper:
 
     def __init__(self, model, stall, slope, integrator: str, planar_v: int | None) -> None:
         if integrator not in INTEGRATORS:
-            raise ConfigError(
-                f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}"
-            )
+            raise ConfigError(f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}")
         self.model = model
         self.data = model.createData()
         self.stall = np.asarray(stall, dtype=float)

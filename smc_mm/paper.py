@@ -59,7 +59,8 @@ def check_claims(records: Sequence[dict]) -> list[ClaimCheck]:
         ClaimCheck(
             "2. joint-1 chattering rises strictly, (100,100) >= 10 x (50,10)",
             all(a < b for a, b in zip(chat, chat[1:])) and chat[3] >= 10 * chat[0],
-            "chattering index j1: " + ", ".join(f"{x:.3g}" for x in chat)
+            "chattering index j1: "
+            + ", ".join(f"{x:.3g}" for x in chat)
             + f" (ratio {chat[3] / chat[0]:.0f})",
         ),
         ClaimCheck(

@@ -37,9 +37,9 @@ def resolve_packaged(spec: str, base_dir: Path | None = None) -> Path:
     """
     prefix = "package://smc_mm/"
     if spec.startswith(prefix):
-        return _data_path(*spec[len(prefix):].split("/"))
+        return _data_path(*spec[len(prefix) :].split("/"))
     if spec.startswith("smc_mm:"):
-        return packaged_urdf(spec[len("smc_mm:"):])
+        return packaged_urdf(spec[len("smc_mm:") :])
     path = Path(spec).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path

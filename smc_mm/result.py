@@ -182,5 +182,3 @@ class SimulationResult:
         n = len(self.t)
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if n else "empty"
         return f"SimulationResult(N={n}, t={span}, coordinates={list(self.coordinate_names)})"
-
-

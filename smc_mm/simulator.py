@@ -1,4 +1,4 @@
-r"""Closed-loop simulation: controller at a fixed period with a zero-order hold, plant on the manifold.
+r"""Closed-loop simulation: a sampled controller with a zero-order hold, a plant on the manifold.
 
 At each control instant :math:`t_k = k T_c` the controller reads the state and the reference
 sample and commands :math:`\tau_k`; the plant then integrates over :math:`[t_k, t_{k+1})` with
@@ -49,7 +49,9 @@ class SimulationConfig:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
-            raise ConfigError(f"duration must be a positive number of seconds, got {self.duration!r}")
+            raise ConfigError(
+                f"duration must be a positive number of seconds, got {self.duration!r}"
+            )
         if not (math.isfinite(self.control_rate) and self.control_rate > 0):
             raise ConfigError(f"control_rate must be > 0 Hz, got {self.control_rate!r}")
         if self.integrator not in INTEGRATORS:
@@ -109,7 +111,8 @@ def simulate(
         reference: Joint reference sampled on ``config.time_grid()``.
         actuators: Limits applied in the plant (default: unlimited).
         config: Timing and integrator (default: 10 s at 1 kHz, semi-implicit Euler).
-        q0, v0: Initial state (default: on the reference at t = 0).
+        q0: Initial configuration (nq,) (default: on the reference at t = 0).
+        v0: Initial Pinocchio velocity (nv,) (default: on the reference at t = 0).
         metadata: Extra plain data stored in the result (scenario, case label, ...).
 
     Raises:
@@ -138,11 +141,16 @@ def simulate(
     q = np.array(q0, dtype=float)
     v = np.array(v0, dtype=float)
     if q.shape != (nq,) or v.shape != (nv,):
-        raise ConfigError(f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}")
+        raise ConfigError(
+            f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}"
+        )
 
     cm = plant.coords
     stepper = PlantStepper(
-        plant.model, actuators.stall, actuators.slope, config.integrator,
+        plant.model,
+        actuators.stall,
+        actuators.slope,
+        config.integrator,
         None if cm.planar is None else cm.planar[1],
     )
     # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
@@ -151,7 +159,9 @@ def simulate(
     Vs: list[np.ndarray] = []
     TAU = np.empty((n, nv))
     # References as lists of float rows: the controllers' per-step arithmetic runs on floats.
-    zr, zdr, zddr = (np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd))
+    zr, zdr, zddr = (
+        np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd)
+    )
     h = config.dt
     vmax2 = config.max_speed**2
     compute = controller.compute
@@ -206,7 +216,9 @@ def simulate(
         _diverged(t, Q, V, vmax2, config.max_speed)
     if not np.all(np.isfinite(TAU)):
         bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
-        raise SimulationDivergedError(f"controller returned a non-finite torque at t = {t[bad]:.4f} s")
+        raise SimulationDivergedError(
+            f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
+        )
     return _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
 
 
@@ -218,7 +230,9 @@ def _diverged(t, Q, V, vmax2, max_speed):
     bad = ~finite | ~(speed2 < vmax2)
     k = int(np.argmax(bad))
     if not finite[k]:
-        raise SimulationDivergedError(f"simulation diverged at t = {t[k]:.4f} s: state is not finite")
+        raise SimulationDivergedError(
+            f"simulation diverged at t = {t[k]:.4f} s: state is not finite"
+        )
     raise SimulationDivergedError(
         f"simulation diverged at t = {t[k]:.4f} s: |v| = {math.sqrt(speed2[k]):.3g} exceeds "
         f"max_speed = {max_speed:g}"

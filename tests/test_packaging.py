@@ -36,7 +36,7 @@ def test_wheel_contains_package_data(wheel):
 
 
 def test_installed_wheel_finds_its_urdf(wheel, tmp_path):
-    """Unpacked outside the source tree, packaged_urdf() and the paper scenario resolve to real files."""
+    """Outside the source tree, packaged_urdf() and the paper scenario resolve to real files."""
     target = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(target)
     code = (

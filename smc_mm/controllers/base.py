@@ -68,8 +68,10 @@ class Controller(abc.ABC):
         """Errors e = z - z_d (angles wrapped to [-pi, pi)) and edot = zdot - zdot_d.
 
         Args:
-            q, v: State (numpy arrays).
-            z_ref, zd_ref: Reference sample (lists or arrays of nv floats).
+            q: Configuration (nq,).
+            v: Pinocchio velocity (nv,).
+            z_ref: Reference coordinates (list or array of nv floats).
+            zd_ref: Reference rates (list or array of nv floats).
 
         Returns:
             Two lists of nv floats.
@@ -98,7 +100,7 @@ class Controller(abc.ABC):
         return e, ed
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
+        """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
 
         A list ``u`` is modified in place.  On the fast path the base rotation and velocity
         come from the :meth:`tracking_error` call on the same state.

@@ -39,8 +39,14 @@ class PDGains:
     def __post_init__(self) -> None:
         for name, value, allow_zero in (("kp", self.kp, False), ("kd", self.kd, True)):
             arr = np.atleast_1d(np.asarray(value, dtype=float))
-            if not np.all(np.isfinite(arr)) or np.any(arr < 0) or (not allow_zero and np.any(arr == 0)):
-                raise ConfigError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+            if (
+                not np.all(np.isfinite(arr))
+                or np.any(arr < 0)
+                or (not allow_zero and np.any(arr == 0))
+            ):
+                raise ConfigError(
+                    f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}"
+                )
 
     @classmethod
     def critically_damped(cls, omega: float) -> PDGains:
@@ -71,10 +77,7 @@ class ComputedTorqueController(Controller):
         e, ed = self.tracking_error(q, v, z_ref, zd_ref)
         if not isinstance(zdd_ref, list):
             zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
-        u = [
-            dd - kd * b - kp * a
-            for dd, a, b, kp, kd in zip(zdd_ref, e, ed, self._kp, self._kd)
-        ]
+        u = [dd - kd * b - kp * a for dd, a, b, kp, kd in zip(zdd_ref, e, ed, self._kp, self._kd)]
         return self.inverse_dynamics(q, v, u)
 
     def describe(self) -> dict:

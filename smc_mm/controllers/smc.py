@@ -74,7 +74,9 @@ class SmcGains:
             if not np.all(np.isfinite(arr)):
                 raise ConfigError(f"{name} must be finite, got {value!r}")
             if np.any(arr < 0) or (not allow_zero and np.any(arr == 0)):
-                raise ConfigError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+                raise ConfigError(
+                    f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}"
+                )
         if self.switching not in SWITCHING_FUNCTIONS:
             switching_function(self.switching)  # raises with the list of valid names
 

@@ -262,7 +262,9 @@ class RobotModel:
         fid = self.ee_frame_id if frame is None else self.frame_id(frame)
         return pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA).copy()
 
-    def frame_jacobian_dot(self, q: np.ndarray, v: np.ndarray, frame: str | None = None) -> np.ndarray:
+    def frame_jacobian_dot(
+        self, q: np.ndarray, v: np.ndarray, frame: str | None = None
+    ) -> np.ndarray:
         """Time derivative dJ/dt (6 x nv) of :meth:`frame_jacobian` along velocity v."""
         fid = self.ee_frame_id if frame is None else self.frame_id(frame)
         pin.computeJointJacobiansTimeVariation(self.model, self.data, q, v)
