@@ -50,7 +50,12 @@ def chromium_or_skip() -> Path:
 def browser_page() -> Iterator:
     """A fresh headless Chromium page (new user-data-dir); closed on exit."""
     binary = chromium_or_skip()
-    sync_api = pytest.importorskip("playwright.sync_api")
+    try:
+        from playwright import sync_api
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail("playwright is not installed in CI; it belongs to the 'test' extra")
+        pytest.skip("playwright is not installed (pip install '.[test]')")
     with tempfile.TemporaryDirectory(prefix="smc-mm-chromium-") as profile:
         with sync_api.sync_playwright() as pw:
             context = pw.chromium.launch_persistent_context(

@@ -128,3 +128,39 @@ def test_package_imports_without_meshcat(monkeypatch):
     assert callable(viewer.add_replay_parser)
     with pytest.raises(ViewerError, match="meshcat is not importable"):
         viewer.write_html_replay  # noqa: B018
+
+
+@pytest.mark.browser
+def test_live_mode_waits_for_a_browser_then_plays(result_file):
+    """Without --no-wait the command serves, waits until a browser opens the URL, then plays."""
+    import threading
+    import time
+
+    from browser import browser_page
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    outcome: dict = {}
+
+    def run() -> None:
+        try:
+            outcome["code"] = run_replay(parse(str(result_file), "--port", str(port),
+                                               "--speed", "20"))
+        except BaseException as exc:  # pragma: no cover - reported below
+            outcome["error"] = exc
+
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    deadline = time.monotonic() + 30.0
+    while True:  # wait for the server to listen (bounded)
+        with socket.socket() as client:
+            if client.connect_ex(("127.0.0.1", port)) == 0:
+                break
+        assert time.monotonic() < deadline and worker.is_alive(), outcome
+        time.sleep(0.05)
+    assert worker.is_alive()  # still waiting: no browser yet
+    with browser_page() as page:
+        page.goto(f"http://127.0.0.1:{port}/static/")
+        worker.join(timeout=60.0)
+    assert outcome == {"code": 0}

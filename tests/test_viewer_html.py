@@ -161,3 +161,29 @@ def test_example_robot_data_meshes_render(tmp_path):
         img = take_screenshot(page)
         assert img.reshape(-1, 3).std(axis=0).max() > 10
         assert page.js_errors == []
+
+
+def test_case_replay_is_titled_by_scenario_and_case(tmp_path):
+    """write_case_replay names the scenario and the case label in the page title and legend."""
+    from smc_mm.viewer import write_case_replay
+
+    r = synthetic_result()
+    r.metadata.update(scenario={"name": "paper"}, case={"label": "lambda=50, k=10"})
+    text = write_case_replay(r, tmp_path / "case.html", fps=10).read_text()
+    assert "<title>smc_mm replay: paper, lambda=50, k=10</title>" in text
+    assert "<b>smc_mm replay: paper, lambda=50, k=10</b>" in text
+
+
+def test_missing_browser_fails_in_ci_and_skips_elsewhere(monkeypatch):
+    """Without /usr/bin/chromium the browser tests fail when CI is set, and skip otherwise."""
+    from pathlib import Path
+
+    import browser
+
+    monkeypatch.setattr(browser, "CHROMIUM", Path("/nonexistent/chromium"))
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match="missing in CI"):
+        browser.chromium_or_skip()
+    monkeypatch.delenv("CI")
+    with pytest.raises(pytest.skip.Exception):
+        browser.chromium_or_skip()

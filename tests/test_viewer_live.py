@@ -102,8 +102,17 @@ def test_live_viewer_renders_and_follows_the_replayer(server):
 
 @pytest.mark.browser
 def test_wait_for_browser_returns_once_a_page_is_open(server):
-    """wait_for_browser() unblocks when a browser has connected."""
+    """wait_for_browser() unblocks when a browser has connected, and commands still flow after.
+
+    (meshcat's own server stops answering after a "wait"; the loopback server does not.)
+    """
+    from smc_mm.viewer import Replayer
+
     with browser_page() as page:
         page.goto(server.web_url)
         page.wait_for_function("() => viewer.connection && viewer.connection.readyState === 1")
         server.wait_for_browser()
+        player = Replayer(synthetic_result(), server.visualizer())
+        player.show_frame(150)
+        x = float(player.result.base_pose[150, 0] + 0.25 * np.cos(player.result.base_pose[150, 2]))
+        page.wait_for_function(f"() => Math.abs(({LINK1_X})() - {x!r}) < 1e-9")

@@ -52,17 +52,19 @@ def _legend(title: str) -> str:
 
 
 def case_title(result) -> str:
-    """A short title from the result's metadata (scenario name, controller), or a default."""
+    """A short title from the result's metadata: scenario name and case label (or control law)."""
     meta = result.metadata if isinstance(result.metadata, dict) else {}
-    parts = []
-    for key in ("scenario", "controller"):
-        entry = meta.get(key)
-        if isinstance(entry, dict):
-            name = entry.get("name") or entry.get("label") or entry.get("kind")
-            if name:
-                parts.append(str(name))
-        elif isinstance(entry, str) and entry:
-            parts.append(entry)
+
+    def entry(key: str, *fields: str) -> str:
+        value = meta.get(key)
+        if isinstance(value, dict):
+            value = next((value[f] for f in fields if value.get(f)), None)
+        return str(value) if isinstance(value, (str, int, float)) and value != "" else ""
+
+    parts = [entry("scenario", "name"), entry("case", "label", "name")]
+    if not parts[1]:
+        parts[1] = entry("controller", "name", "law")
+    parts = [p for p in parts if p]
     return "smc_mm replay" + (": " + ", ".join(parts) if parts else "")
 
 

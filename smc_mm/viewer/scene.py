@@ -152,7 +152,7 @@ class ReplayScene:
         center = 0.5 * (lo + hi)
         self.offset = np.array([-center[0], -center[1], 0.0])
         size = max(float(np.linalg.norm(hi - lo)), 1.0)
-        eye = size * np.array([0.35, -1.1, 0.75]) + [0.0, 0.0, center[2]]  # from -y, above
+        eye = size * np.array([0.2, -0.75, 0.5]) + [0.0, 0.0, center[2]]  # from -y, above
         tf = require_meshcat().transformations
         shift = tf.translation_matrix(self.offset)
         for path in (self.prefix, "/Grid", "/Axes"):

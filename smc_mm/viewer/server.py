@@ -190,6 +190,15 @@ def _loopback_bridge_class():
             app.listen = listen_loopback
             return app
 
+        def wait_for_websockets(self):
+            # meshcat answers "wait" on the raw socket from a timer callback, outside its
+            # ZMQStream; the stream then misses the edge-triggered event of the next request
+            # and the client hangs.  Answering through the stream keeps it polling.
+            if len(self.websocket_pool) > 0:
+                self.zmq_stream.send(b"ok")
+            else:
+                self.ioloop.call_later(0.1, self.wait_for_websockets)
+
     return LoopbackBridge
 
 
