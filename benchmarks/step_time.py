@@ -3,7 +3,8 @@
 Usage: python benchmarks/step_time.py [--repeat N] [--case I]
 
 Prints medians over N runs, measured in this one process:
-- simulate(): the whole closed-loop call (controller + plant + result assembly) per control step;
+- simulate(): the whole closed-loop call (controller + plant + result assembly) per control step,
+  and the part of it spent in the control loop itself;
 - the same with the RK4 integrator;
 - the floor: the bare Pinocchio calls one step needs (RNEA for the controller, ABA and
   integrate for the plant) in a Python loop, with nothing else.
@@ -26,13 +27,13 @@ from smc_mm.scenario import load_scenario
 from smc_mm.simulator import simulate
 
 
-def time_simulate(scenario, case, prepared, repeat: int) -> list[float]:
-    """Wall seconds of each of `repeat` full simulate() calls."""
+def time_simulate(scenario, case, prepared, repeat: int, loops: list | None = None) -> list[float]:
+    """Wall seconds of each of `repeat` full simulate() calls (control-loop seconds to `loops`)."""
     out = []
     for _ in range(repeat):
         controller = make_controller(case.controller, prepared.nominal)
         t0 = time.perf_counter()
-        simulate(
+        result = simulate(
             prepared.plant,
             controller,
             prepared.reference,
@@ -42,6 +43,8 @@ def time_simulate(scenario, case, prepared, repeat: int) -> list[float]:
             prepared.v0,
         )
         out.append(time.perf_counter() - t0)
+        if loops is not None:
+            loops.append(result.metadata["timing"]["loop_s"])
     return out
 
 
@@ -81,7 +84,8 @@ def main() -> None:
         scenario, simulation=dataclasses.replace(scenario.simulation, integrator="rk4")
     )
     time_simulate(scenario, case, prepared, 1)  # warm-up
-    default = time_simulate(scenario, case, prepared, args.repeat)
+    loops: list[float] = []
+    default = time_simulate(scenario, case, prepared, args.repeat, loops)
     rk = time_simulate(rk4, case, prepared, max(3, args.repeat // 2))
     floor = time_floor(prepared, steps, args.repeat)
 
@@ -99,6 +103,7 @@ def main() -> None:
         f"= {steps} control steps, median of {args.repeat} runs"
     )
     m_default = row("simulate(), semi-implicit Euler (default)", default)
+    row("  of which the control loop (no result assembly)", loops)
     m_rk = row("simulate(), RK4 (4 ABA per step)", rk)
     m_floor = row("floor: rnea + aba + integrate calls only", floor)
     print(

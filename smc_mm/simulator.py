@@ -10,6 +10,7 @@ the state is non-finite or :math:`\|v\|` exceeds ``max_speed``.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
@@ -174,6 +175,7 @@ def simulate(
     substeps = config.substeps
     last = n - 1
     q_append, v_append = Qs.append, Vs.append
+    wall_start = time.perf_counter()
     for k in range(n):
         q_append(q)
         v_append(v)
@@ -219,7 +221,14 @@ def simulate(
         raise SimulationDivergedError(
             f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
         )
-    return _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+    loop_s = time.perf_counter() - wall_start
+    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+    result.metadata["timing"] = {
+        "loop_s": loop_s,
+        "total_s": time.perf_counter() - wall_start,
+        "steps": n,
+    }
+    return result
 
 
 def _diverged(t, Q, V, vmax2, max_speed):

@@ -19,6 +19,7 @@ import pinocchio as pin
 from ..bases import Base, base_from_kind
 from ..errors import ConfigError, FrameError, UrdfError
 from ..resources import packaged_urdf
+from .batch_kinematics import batch_frame_positions
 from .coordinates import CoordinateMap
 from .variant import ModelVariant
 
@@ -237,6 +238,9 @@ class RobotModel:
     def frame_positions(self, qs: np.ndarray, frame: str | None = None) -> np.ndarray:
         """World positions [m], shape (N, 3), of a frame along configurations qs (N, nq)."""
         fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        fast = batch_frame_positions(self.model, fid, qs)
+        if fast is not None:
+            return fast
         out = np.empty((len(qs), 3))
         for i, q in enumerate(qs):
             pin.forwardKinematics(self.model, self.data, q)
