@@ -215,6 +215,11 @@ def _limit(tab: _Table) -> TorqueSpeedLimit:
 
 def _variant(tab: _Table) -> ModelVariant:
     scales = tab.get("joint_mass_scale", dict, {})
+    for joint, x in scales.items():
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise ConfigError(
+                f"{tab.source}: {tab.key('joint_mass_scale')}.{joint} must be a number, got {x!r}"
+            )
     v = _checked(tab.source, tab.path, lambda: ModelVariant(
         mass_scale=tab.get("mass_scale", float, 1.0),
         joint_mass_scale={str(k): float(x) for k, x in scales.items()},
