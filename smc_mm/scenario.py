@@ -171,6 +171,8 @@ def _checked(source: str, where: str, build):
     try:
         return build()
     except ConfigError as exc:
+        if str(exc).startswith(f"{source}: "):  # a _Table error: already names file and key
+            raise
         raise ConfigError(f"{source}: [{where}] {exc}") from None
 
 
