@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["SCALAR_SWITCHING", "SWITCHING_FUNCTIONS", "switching_function"]
+__all__ = ["SCALAR_SWITCHING", "SWITCHING_FUNCTIONS", "scalar_form", "switching_function"]
 
 _TWO_OVER_PI = 2.0 / np.pi
 
@@ -85,6 +85,28 @@ SCALAR_SWITCHING: dict[str, Callable[[float], float]] = {
     "sign": _sign_scalar,
     "tanh": math.tanh,
 }
+
+
+_SCALAR_FORMS: dict[str, tuple[Callable[[float], float], float, float]] = {
+    "arctan": (math.atan, 1.0, _TWO_OVER_PI),
+    "sat": (_sat_scalar, 1.0, 1.0),
+    "sigmoid": (math.tanh, 0.5, 1.0),
+    "sign": (_sign_scalar, 1.0, 1.0),
+    "tanh": (math.tanh, 1.0, 1.0),
+}
+
+
+def scalar_form(name: str) -> tuple[Callable[[float], float], float, float]:
+    """``(f, a, b)`` with phi(x) = b * f(a * x) and f a builtin where possible.
+
+    The control loop folds ``a`` and ``b`` into its gains, so each coordinate costs one call to
+    a C function (``math.atan``, ``math.tanh``) instead of a Python wrapper.
+
+    Raises:
+        ConfigError: unknown name (the message lists the valid ones).
+    """
+    switching_function(name)
+    return _SCALAR_FORMS[name]
 
 
 def switching_function(name: str) -> Callable[[np.ndarray], np.ndarray]:

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..robot import RobotModel
-from ..switching import SCALAR_SWITCHING, SWITCHING_FUNCTIONS, switching_function
+from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
 from ._gains import per_coordinate
 from .base import Controller
 
@@ -102,10 +102,11 @@ class SlidingModeController(Controller):
         self.boundary = per_coordinate(gains.boundary, n, "boundary (Phi)", positive=True)
         self._inv_boundary = 1.0 / self.boundary
         self.phi = switching_function(gains.switching)
-        self._phi_scalar = SCALAR_SWITCHING[gains.switching]
+        # phi(x) = b f(a x): fold a into 1/Phi and b into k for the per-step loop.
+        self._phi_scalar, a, b = scalar_form(gains.switching)
         self._lam = self.lam.tolist()
-        self._k = self.k.tolist()
-        self._inv_boundary_l = self._inv_boundary.tolist()
+        self._k = (b * self.k).tolist()
+        self._inv_boundary_l = (a * self._inv_boundary).tolist()
 
     def compute(self, q, v, z_ref, zd_ref, zdd_ref) -> np.ndarray:
         """Torque of the sliding-mode law at one state (see module docs)."""
