@@ -104,6 +104,10 @@ def _jsonable(x):
 
 
 # -- strict table reading ------------------------------------------------------------------
+_KIND_NAMES = {float: "a number", int: "an integer", str: "a string", bool: "true or false",
+               dict: "a table", list: "a list"}
+
+
 class _Table:
     """A TOML table whose keys are consumed one by one; leftovers are errors."""
 
@@ -131,9 +135,12 @@ class _Table:
             float,
             int,
         ):
-            want = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
+            kinds = kind if isinstance(kind, tuple) else (kind,)
+            want = " or ".join(
+                _KIND_NAMES.get(k, k.__name__) for k in kinds if not (k is int and float in kinds)
+            )
             raise ConfigError(
-                f"{self.source}: {self.key(name)} must be a {want}, got {value!r}"
+                f"{self.source}: {self.key(name)} must be {want}, got {value!r}"
             )
         return value
 
