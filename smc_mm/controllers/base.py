@@ -58,7 +58,7 @@ class Controller(abc.ABC):
         self._fast = bool(simple)
         self._nb = 3 if self._planar else 0
         self._cm = cm
-        self._base_state: tuple[float, ...] | None = None
+        self._base_state: tuple | None = None  # (q, v, c, s, vx, vy, wz) of tracking_error
 
     # -- errors in tracked coordinates ------------------------------------------------
     # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
@@ -88,7 +88,7 @@ class Controller(abc.ABC):
         if self._nb:
             c, s = ql[2], ql[3]
             vx, vy = vl[0], vl[1]
-            self._base_state = (c, s, vx, vy, vl[2])  # reused by inverse_dynamics
+            self._base_state = (q, v, c, s, vx, vy, vl[2])  # reused by inverse_dynamics
             dpsi = (math.atan2(s, c) - z_ref[2] + math.pi) % _TWO_PI - math.pi
             e = [ql[0] - z_ref[0], ql[1] - z_ref[1], dpsi]
             e += map(_sub, ql[4:], z_ref[3:])
@@ -103,16 +103,18 @@ class Controller(abc.ABC):
         """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
 
         A list ``u`` is modified in place.  On the fast path the base rotation and velocity
-        come from the :meth:`tracking_error` call on the same state.
+        are reused from a :meth:`tracking_error` call on the same ``q`` and ``v`` objects
+        (the same state), else read from ``q`` and ``v``.
         """
         if self._planar:
             if self._fast and isinstance(u, list):
                 state = self._base_state
-                if state is None:
-                    ql, vl = q.tolist(), v.tolist()
-                    state = (ql[2], ql[3], vl[0], vl[1], vl[2])
                 self._base_state = None
-                c, s, vx, vy, w = state
+                if state is not None and state[0] is q and state[1] is v:
+                    c, s, vx, vy, w = state[2:]
+                else:
+                    ql, vl = q.tolist(), v.tolist()
+                    c, s, vx, vy, w = ql[2], ql[3], vl[0], vl[1], vl[2]
                 ax, ay = u[0], u[1]
                 u[0] = c * ax + s * ay + w * vy
                 u[1] = -s * ax + c * ay - w * vx
