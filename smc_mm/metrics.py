@@ -35,7 +35,11 @@ __all__ = ["TrackingMetrics", "compute_metrics"]
 
 @dataclass(frozen=True)
 class TrackingMetrics:
-    """Summary numbers of one run (lists are per arm joint unless named otherwise)."""
+    """Summary numbers of one run.
+
+    Lists are per arm joint (``joint_names``), except ``joint_rms_error`` and
+    ``joint_max_error``, which are per tracked coordinate (``coordinate_names``, base included).
+    """
 
     transient: float
     ee_rms_error_m: float
