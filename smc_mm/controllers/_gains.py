@@ -26,3 +26,22 @@ def per_coordinate(value, n: int, name: str, *, positive: bool, allow_zero: bool
             rel = ">= 0" if allow_zero else "> 0"
             raise ConfigError(f"{name} must be {rel}, got {value!r}")
     return arr
+
+
+def check_gain(name: str, value, *, allow_zero: bool):
+    """Validate a gain given as a number or a sequence; return a float or a tuple of floats.
+
+    Raises:
+        ConfigError: a non-numeric, non-finite or out-of-range entry (the message names the value).
+    """
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} must be a number or a list of numbers, got {value!r}") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise ConfigError(f"{name} must be a number or a list of numbers, got {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name} must be finite, got {value!r}")
+    if np.any(arr < 0) or (not allow_zero and np.any(arr == 0)):
+        raise ConfigError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+    return tuple(arr.tolist()) if np.ndim(value) else float(arr[0])

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..robot import RobotModel
-from ._gains import per_coordinate
+from ._gains import check_gain, per_coordinate
 from .base import Controller
 
 __all__ = ["ComputedTorqueController", "PDGains"]
@@ -37,16 +37,8 @@ class PDGains:
     kd: float | tuple[float, ...] = 40.0
 
     def __post_init__(self) -> None:
-        for name, value, allow_zero in (("kp", self.kp, False), ("kd", self.kd, True)):
-            arr = np.atleast_1d(np.asarray(value, dtype=float))
-            if (
-                not np.all(np.isfinite(arr))
-                or np.any(arr < 0)
-                or (not allow_zero and np.any(arr == 0))
-            ):
-                raise ConfigError(
-                    f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}"
-                )
+        object.__setattr__(self, "kp", check_gain("kp", self.kp, allow_zero=False))
+        object.__setattr__(self, "kd", check_gain("kd", self.kd, allow_zero=True))
 
     @classmethod
     def critically_damped(cls, omega: float) -> PDGains:

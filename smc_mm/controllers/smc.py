@@ -35,14 +35,10 @@ import numpy as np
 from ..errors import ConfigError
 from ..robot import RobotModel
 from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
-from ._gains import per_coordinate
+from ._gains import check_gain, per_coordinate
 from .base import Controller
 
 __all__ = ["SlidingModeController", "SmcGains"]
-
-
-def _as_gain(value):
-    return tuple(float(x) for x in value) if np.ndim(value) else float(value)
 
 
 @dataclass(frozen=True)
@@ -62,21 +58,11 @@ class SmcGains:
     switching: str = "arctan"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", _as_gain(self.lam))
-        object.__setattr__(self, "k", _as_gain(self.k))
-        object.__setattr__(self, "boundary", _as_gain(self.boundary))
-        for name, value, allow_zero in (
-            ("lambda", self.lam, False),
-            ("k", self.k, True),
-            ("boundary (Phi)", self.boundary, False),
-        ):
-            arr = np.atleast_1d(np.asarray(value, dtype=float))
-            if not np.all(np.isfinite(arr)):
-                raise ConfigError(f"{name} must be finite, got {value!r}")
-            if np.any(arr < 0) or (not allow_zero and np.any(arr == 0)):
-                raise ConfigError(
-                    f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}"
-                )
+        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
+        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
+        object.__setattr__(
+            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
+        )
         if self.switching not in SWITCHING_FUNCTIONS:
             switching_function(self.switching)  # raises with the list of valid names
 
