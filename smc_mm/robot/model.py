@@ -11,6 +11,11 @@ with :math:`M` from CRBA, :math:`h` (Coriolis, centrifugal, gravity) from RNEA
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -28,17 +33,48 @@ __all__ = ["RobotModel"]
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+@contextlib.contextmanager
+def _captured_stderr_fd() -> Iterator[list[str]]:
+    """Capture what C++ code (urdfdom) writes to file descriptor 2 during the block.
+
+    urdfdom reports parse errors on stderr itself before Pinocchio raises; the library turns
+    them into the text of one :class:`UrdfError` instead of letting them reach the terminal.
+    """
+    lines: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            text = sink.read().decode("utf-8", "replace")
+            lines.extend(ln.strip() for ln in text.splitlines() if ln.strip())
+
+
 def _load_pinocchio_model(urdf_path: Path, base: Base):
     if not urdf_path.is_file():
         raise UrdfError(f"URDF file not found: {urdf_path}")
     root = base.root_joint()
-    try:
-        if root is None:
-            return pin.buildModelFromUrdf(str(urdf_path))
-        return pin.buildModelFromUrdf(str(urdf_path), root)
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long text
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UrdfError(f"cannot parse URDF {urdf_path}: {first}") from None
+    with _captured_stderr_fd() as parser_output:
+        try:
+            if root is None:
+                model = pin.buildModelFromUrdf(str(urdf_path))
+            else:
+                model = pin.buildModelFromUrdf(str(urdf_path), root)
+            error = None
+        except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long text
+            error = exc
+    if error is None:
+        return model
+    text = str(error).strip()
+    first = text.splitlines()[0] if text else type(error).__name__
+    detail = next((ln for ln in parser_output if "error" in ln.lower()), None)
+    reason = f"{first} ({detail})" if detail and detail not in first else first
+    raise UrdfError(f"cannot parse URDF {urdf_path}: {reason}")
 
 
 def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
