@@ -7,6 +7,7 @@ software (SwiftShader through ANGLE).  Screenshot helpers return RGB arrays in [
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
 import os
@@ -46,33 +47,44 @@ def chromium_or_skip() -> Path:
     pytest.skip(f"{CHROMIUM} not installed (run .ci/install_browser.sh)")
 
 
+_PLAYWRIGHT = None
+
+
+def _playwright():
+    """One Playwright driver per test session (its sync API cannot be nested), stopped at exit."""
+    global _PLAYWRIGHT
+    if _PLAYWRIGHT is None:
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            if os.environ.get("CI"):
+                pytest.fail("playwright is not installed in CI; it belongs to the 'test' extra")
+            pytest.skip("playwright is not installed (pip install '.[test]')")
+        _PLAYWRIGHT = sync_playwright().start()
+        atexit.register(_PLAYWRIGHT.stop)
+    return _PLAYWRIGHT
+
+
 @contextlib.contextmanager
 def browser_page() -> Iterator:
-    """A fresh headless Chromium page (new user-data-dir); closed on exit."""
+    """A page of a freshly launched headless Chromium with a new user-data-dir; closed on exit.
+
+    The page's uncaught JavaScript errors collect in ``page.js_errors``.
+    """
     binary = chromium_or_skip()
-    try:
-        from playwright import sync_api
-    except ImportError:
-        if os.environ.get("CI"):
-            pytest.fail("playwright is not installed in CI; it belongs to the 'test' extra")
-        pytest.skip("playwright is not installed (pip install '.[test]')")
+    pw = _playwright()
     with tempfile.TemporaryDirectory(prefix="smc-mm-chromium-") as profile:
-        with sync_api.sync_playwright() as pw:
-            context = pw.chromium.launch_persistent_context(
-                profile,
-                executable_path=str(binary),
-                headless=True,
-                args=ARGS,
-                viewport=VIEWPORT,
-            )
-            try:
-                page = context.pages[0] if context.pages else context.new_page()
-                errors: list[str] = []
-                page.on("pageerror", lambda exc: errors.append(str(exc)))
-                page.js_errors = errors  # type: ignore[attr-defined]
-                yield page
-            finally:
-                context.close()
+        context = pw.chromium.launch_persistent_context(
+            profile, executable_path=str(binary), headless=True, args=ARGS, viewport=VIEWPORT
+        )
+        try:
+            page = context.pages[0] if context.pages else context.new_page()
+            errors: list[str] = []
+            page.on("pageerror", lambda exc: errors.append(str(exc)))
+            page.js_errors = errors  # type: ignore[attr-defined]
+            yield page
+        finally:
+            context.close()
 
 
 def next_frames(page, n: int = 3) -> None:

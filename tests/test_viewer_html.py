@@ -35,6 +35,14 @@ def replay_file(tmp_path_factory):
     return write_html_replay(synthetic_result(), path, fps=30)
 
 
+@pytest.fixture(scope="module")
+def replay_page(replay_file):
+    """One headless Chromium page on the replay, shared by the tests that only seek and look."""
+    with browser_page() as page:
+        open_replay(page, replay_file)
+        yield page
+
+
 def test_paper_length_replay_is_small(tmp_path):
     """A 10 s run sampled at 1 kHz, at the default 30 fps, stays far below 5 MB."""
     from smc_mm.viewer import write_html_replay
@@ -75,51 +83,48 @@ def test_robot_that_cannot_be_rebuilt_is_a_result_error(tmp_path):
 
 
 @pytest.mark.browser
-def test_html_replay_renders_and_animates(replay_file):
+def test_html_replay_renders_and_animates(replay_page):
     """WebGL draws the robot (its orange link is on screen); two animation times look different."""
-    with browser_page() as page:
-        open_replay(page, replay_file)
-        assert canvas_is_webgl(page)
-        assert page.evaluate("() => viewer.animator.duration") == pytest.approx(2.0)
-        seek(page, 0.0)
-        first = take_screenshot(page)
-        seek(page, 1.6)
-        later = take_screenshot(page)
-        assert first.reshape(-1, 3).std(axis=0).max() > 10  # not a blank canvas
-        assert hue_pixels(first, ORANGE) > 200
-        assert hue_pixels(later, ORANGE) > 200
-        assert changed_fraction(first, later) > 0.005
-        n_links = page.evaluate(f"() => {NODE.format(repr('robot'))}.children.length")
-        assert n_links == 6
-        assert page.js_errors == []
+    page = replay_page
+    assert canvas_is_webgl(page)
+    assert page.evaluate("() => viewer.animator.duration") == pytest.approx(2.0)
+    seek(page, 0.0)
+    first = take_screenshot(page)
+    seek(page, 1.6)
+    later = take_screenshot(page)
+    assert first.reshape(-1, 3).std(axis=0).max() > 10  # not a blank canvas
+    assert hue_pixels(first, ORANGE) > 200
+    assert hue_pixels(later, ORANGE) > 200
+    assert changed_fraction(first, later) > 0.005
+    n_links = page.evaluate(f"() => {NODE.format(repr('robot'))}.children.length")
+    assert n_links == 6
+    assert page.js_errors == []
 
 
 @pytest.mark.browser
-def test_saturation_marker_shows_only_while_saturated(replay_file):
+def test_saturation_marker_shows_only_while_saturated(replay_page):
     """The red marker is visible at t = 1.0 s (inside the saturated window) and hidden outside."""
-    with browser_page() as page:
-        open_replay(page, replay_file)
-        visible = f"() => {NODE.format(repr('saturation'))}.visible"
-        seek(page, 0.5)
-        assert page.evaluate(visible) is False
-        seek(page, 1.0)
-        assert page.evaluate(visible) is True
-        seek(page, 1.5)
-        assert page.evaluate(visible) is False
+    page = replay_page
+    visible = f"() => {NODE.format(repr('saturation'))}.visible"
+    seek(page, 0.5)
+    assert page.evaluate(visible) is False
+    seek(page, 1.0)
+    assert page.evaluate(visible) is True
+    seek(page, 1.5)
+    assert page.evaluate(visible) is False
 
 
 @pytest.mark.browser
-def test_link_pose_in_the_browser_matches_the_result(replay_file):
+def test_link_pose_in_the_browser_matches_the_result(replay_page):
     """After seeking to t, link_1 sits at the joint-1 position of the stored configuration."""
     r = synthetic_result()
-    with browser_page() as page:
-        open_replay(page, replay_file)
-        seek(page, 1.0)
-        pos = page.evaluate(f"() => {NODE.format(repr('robot'))}.children"
-                            ".find(c => c.name === 'link_1').position.toArray()")
-        x, y, yaw = r.base_pose[100]
-        np.testing.assert_allclose(pos, [x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3],
-                                   atol=1e-6)
+    page = replay_page
+    seek(page, 1.0)
+    pos = page.evaluate(f"() => {NODE.format(repr('robot'))}.children"
+                        ".find(c => c.name === 'link_1').position.toArray()")
+    x, y, yaw = r.base_pose[100]
+    np.testing.assert_allclose(pos, [x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3],
+                               atol=1e-6)
 
 
 @pytest.mark.browser
@@ -187,3 +192,48 @@ def test_missing_browser_fails_in_ci_and_skips_elsewhere(monkeypatch):
     monkeypatch.delenv("CI")
     with pytest.raises(pytest.skip.Exception):
         browser.chromium_or_skip()
+
+
+MESH_FORMATS_URDF = """<?xml version="1.0"?>
+<robot name="formats">
+  <link name="stl"><visual><geometry><mesh filename="{stl}"/></geometry></visual></link>
+  <link name="dae"><visual><geometry><mesh filename="{dae}"/></geometry></visual></link>
+  <link name="obj"><visual><geometry><mesh filename="{obj}"/></geometry></visual></link>
+  <joint name="a" type="fixed"><parent link="stl"/><child link="dae"/>
+    <origin xyz="0.3 0 0"/></joint>
+  <joint name="b" type="fixed"><parent link="stl"/><child link="obj"/>
+    <origin xyz="-0.3 0 0"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.browser
+def test_stl_dae_and_obj_meshes_of_example_robot_data_load_in_the_browser(tmp_path):
+    """meshcat's STL, Collada and OBJ loaders each turn an example-robot-data mesh to triangles."""
+    from test_viewer_geometry import example_robot_data_share
+
+    from smc_mm.robot import RobotModel
+    from smc_mm.viewer import load_robot_visuals
+    from smc_mm.viewer.recorder import recording_visualizer
+
+    example_robot_data_share()
+    erd = "package://example-robot-data/robots/"
+    urdf = tmp_path / "formats.urdf"
+    urdf.write_text(MESH_FORMATS_URDF.format(
+        stl=erd + "double_pendulum_description/meshes/link1.stl",
+        dae=erd + "ur_description/meshes/ur5/visual/wrist3.dae",
+        obj=erd + "alexander_description/meshes/Foot.obj",
+    ))
+    vis = recording_visualizer()
+    load_robot_visuals(vis, RobotModel(urdf, base="fixed", ee_frame="obj"))
+    page_file = tmp_path / "formats.html"
+    page_file.write_text(vis.static_html())
+    with browser_page() as page:
+        page.goto(page_file.as_uri())
+        page.wait_for_function("() => window.smcMmCommands > 0")
+        counts = page.evaluate(
+            "() => ['stl', 'dae', 'obj'].map(n => viewer.scene_tree.find(['meshcat', 'robot', n,"
+            " 'visual_0', '<object>']).object.geometry.attributes.position.count)"
+        )
+        assert min(counts) > 100, counts
+        assert page.js_errors == []
