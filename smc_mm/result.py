@@ -155,10 +155,15 @@ class SimulationResult:
         path = Path(path)
         if not path.is_file():
             raise ResultFileError(f"result file not found: {path}")
+        if not zipfile.is_zipfile(path):
+            raise ResultFileError(f"{path} is not an smc_mm result file (not an .npz archive)")
         try:
             with np.load(path, allow_pickle=False) as npz:
                 header = json.loads(bytes(npz["header"]).decode("utf-8"))
-                if header.get("format") != "smc_mm.SimulationResult":
+                if (
+                    not isinstance(header, dict)
+                    or header.get("format") != "smc_mm.SimulationResult"
+                ):
                     raise ResultFileError(f"{path} is not an smc_mm result file")
                 if header.get("format_version") != FORMAT_VERSION:
                     raise ResultFileError(
@@ -171,12 +176,15 @@ class SimulationResult:
             raise
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
             raise ResultFileError(f"cannot read result file {path}: {exc}") from None
-        return cls(
-            **arrays,
-            coordinate_names=tuple(header["coordinate_names"]),
-            arm_index=arm_index,
-            metadata=header["metadata"],
-        )
+        try:
+            return cls(
+                **arrays,
+                coordinate_names=tuple(header["coordinate_names"]),
+                arm_index=arm_index,
+                metadata=dict(header["metadata"]),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ResultFileError(f"{path} has a damaged result header: {exc}") from None
 
     def __repr__(self) -> str:
         n = len(self.t)

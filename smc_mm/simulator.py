@@ -59,7 +59,11 @@ class SimulationConfig:
             raise ConfigError(
                 f"unknown integrator {self.integrator!r}; valid: {', '.join(INTEGRATORS)}"
             )
-        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+        if not (
+            isinstance(self.substeps, int)
+            and not isinstance(self.substeps, bool)
+            and self.substeps >= 1
+        ):
             raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
         if not self.max_speed > 0:
             raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")

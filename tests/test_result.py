@@ -123,11 +123,6 @@ def test_non_npz_file(tmp_path, content):
     _one_line_error(path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug in result.py: np.load returns an ndarray for .npy data, which is no context "
-    "manager, so load() leaks a TypeError instead of ResultFileError",
-)
 def test_npy_file_under_an_npz_name(tmp_path):
     """A plain .npy array saved under a .npz name is a ResultFileError, not a TypeError."""
     path = tmp_path / "array.npz"
@@ -136,11 +131,6 @@ def test_npy_file_under_an_npz_name(tmp_path):
     _one_line_error(path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug in result.py: a header that is JSON but not an object makes load() raise "
-    "AttributeError ('list' object has no attribute 'get') instead of ResultFileError",
-)
 def test_header_that_is_not_an_object(tmp_path):
     """An .npz whose header is a JSON list is 'not an smc_mm result', a ResultFileError."""
     _one_line_error(_npz_with_header(tmp_path / "list.npz", [1, 2, 3]))

@@ -38,7 +38,8 @@ class Controller(abc.ABC):
 
     Attributes:
         model: That model.
-        sliding: The sliding variables of the last :meth:`compute` call (NaN if the law has none).
+        sliding: The sliding variables of the last :meth:`compute` call, a sequence of nv
+            floats (NaN if the law has none).
     """
 
     name: str = ""
@@ -49,7 +50,7 @@ class Controller(abc.ABC):
         self._pin_data = model.model.createData()
         cm = model.coords
         self._nv = model.nv
-        self.sliding = np.full(model.nv, np.nan)
+        self.sliding: list[float] = [float("nan")] * model.nv
         # Fast path for the common layout: optional planar root first, then 1-dof joints.
         self._planar = cm.planar is not None
         simple = cm.cos_idx.size == (1 if self._planar else 0)
