@@ -72,7 +72,7 @@ def test_unreadable_result_file(tmp_path):
     bad.write_bytes(b"this is not a zip archive")
     with pytest.raises(ResultFileError) as err:
         run_replay(parse(str(bad), "--html", str(tmp_path / "r.html")))
-    assert "cannot read result file" in one_line_error(err)
+    assert "bad.npz" in one_line_error(err)
 
 
 def test_result_whose_robot_cannot_be_rebuilt(tmp_path):
