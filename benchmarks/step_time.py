@@ -8,6 +8,8 @@ Prints medians over N runs, measured in this one process:
 - the same with the RK4 integrator;
 - the floor: the bare Pinocchio calls one step needs (RNEA for the controller, ABA and
   integrate for the plant) in a Python loop, with nothing else.
+The scenario (models, inverse-kinematics reference, limits) is prepared once, as in a gain
+sweep, and each timed run builds a fresh controller.
 Target (issue 2): at most 10 us per control step with the default integrator.
 """
 

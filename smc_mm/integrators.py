@@ -49,14 +49,30 @@ class PlantStepper:
         self.limited = bool(np.isfinite(self.stall).any())
         self.integrator = integrator
         self.planar_v = planar_v
+        # Per-step clipping runs on floats over the limited coordinates only (few of them).
+        self._limits = [
+            (i, float(self.stall[i]), float(self.slope[i]))
+            for i in np.flatnonzero(np.isfinite(self.stall)).tolist()
+        ]
 
     def applied(self, tau, v):
-        """Torque the actuators deliver at speed v for command tau."""
-        if not self.limited:
+        """Torque the actuators deliver at speed v for command tau.
+
+        Returns ``tau`` itself when no coordinate is clipped, else a new array.
+        """
+        if not self._limits:
             return tau
-        bound = self.stall - self.slope * np.abs(v)
-        np.maximum(bound, 0.0, out=bound)
-        return np.minimum(np.maximum(tau, -bound), bound)
+        tl = None
+        for i, stall, slope in self._limits:
+            bound = stall - slope * abs(float(v[i]))
+            if bound < 0.0:
+                bound = 0.0
+            ti = float(tau[i])
+            if ti > bound or ti < -bound:
+                if tl is None:
+                    tl = tau.tolist()
+                tl[i] = bound if ti > 0.0 else -bound
+        return tau if tl is None else np.array(tl)
 
     def acceleration(self, q, v, tau):
         """dv/dt of the plant under command tau (clipped at speed v)."""
@@ -73,10 +89,18 @@ class PlantStepper:
         return out
 
     def _dexpinv(self, theta, w):
+        """dexp^-1: w + [theta, w] / 2 + [theta, [theta, w]] / 12 (planar block only)."""
         if self.planar_v is None:
             return w
-        c1 = self.bracket(theta, w)
-        return w + 0.5 * c1 + (1.0 / 12.0) * self.bracket(theta, c1)
+        i = self.planar_v
+        ux, uy, a = float(theta[i]), float(theta[i + 1]), float(theta[i + 2])
+        wx, wy, b = float(w[i]), float(w[i + 1]), float(w[i + 2])
+        c1x, c1y = -a * wy + b * uy, a * wx - b * ux  # [theta, w]; its angular part is 0
+        c2x, c2y = -a * c1y, a * c1x  # [theta, c1]
+        out = w.copy()
+        out[i] = wx + 0.5 * c1x + c2x / 12.0
+        out[i + 1] = wy + 0.5 * c1y + c2y / 12.0
+        return out
 
     def step(self, q, v, tau, h: float, substeps: int = 1):
         """(q, v) after ``substeps`` steps of size h / substeps with torque tau held."""

@@ -164,16 +164,18 @@ def simulate(
     Vs: list[np.ndarray] = []
     TAU = np.empty((n, nv))
     # References as lists of float rows: the controllers' per-step arithmetic runs on floats.
-    zr, zdr, zddr = (
-        np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd)
-    )
+    rows = getattr(reference, "rows", None)
+    if rows is None:
+        rows = tuple(
+            np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd)
+        )
+    zr, zdr, zddr = rows
     h = config.dt
     vmax2 = config.max_speed**2
     compute = controller.compute
     model, data = plant.model, stepper.data
     aba, integrate = pin.aba, pin.integrate
-    lim_idx = np.flatnonzero(actuators.limited).tolist()
-    stall, slope = actuators.stall.tolist(), actuators.slope.tolist()
+    applied = stepper.applied
     fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
     step = stepper.step
     substeps = config.substeps
@@ -192,23 +194,7 @@ def simulate(
         if k == last:
             break
         if fast:
-            if lim_idx:
-                tl = tau.tolist()
-                vl = v.tolist()
-                clipped = False
-                for i in lim_idx:
-                    b = stall[i] - slope[i] * abs(vl[i])
-                    if b < 0.0:
-                        b = 0.0
-                    ti = tl[i]
-                    if ti > b:
-                        tl[i] = b
-                        clipped = True
-                    elif ti < -b:
-                        tl[i] = -b
-                        clipped = True
-                if clipped:
-                    tau = np.array(tl)
+            tau = applied(tau, v)
             a = aba(model, data, q, v, tau)
             a *= h
             v = v + a
