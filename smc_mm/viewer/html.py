@@ -39,7 +39,7 @@ def _hex(color: int) -> str:
 
 def _legend(title: str) -> str:
     rows = [
-        ("ee_ref", "end-effector reference"),
+        ("ee_ref", "end-effector reference (under the path where they agree)"),
         ("ee", "end-effector path"),
         ("base", "base path"),
         ("saturation", "red ball: a torque at its limit"),

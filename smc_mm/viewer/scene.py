@@ -95,6 +95,11 @@ class ReplayScene:
         robot: Its :class:`smc_mm.robot.RobotModel` (default: ``result.rebuild_robot()``).
         prefix: Root path of everything drawn.
 
+    Attributes:
+        visuals: The drawn robot (:class:`~smc_mm.viewer.geometry.RobotVisuals`).
+        saturated: :func:`saturation_mask` of the result, (N,).
+        offset: Horizontal shift [m] applied to the drawing, grid and axes to centre the view.
+
     Raises:
         ResultFileError: the robot cannot be rebuilt, or q does not fit it.
         ViewerError: a visual of the URDF cannot be drawn.
