@@ -1,0 +1,135 @@
+"""Shared fixtures of the end-to-end tests: the console script, scenario files, example runs."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from smc_mm.paper import paper_scenario_path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLES = REPO / "examples"
+
+
+def _console_script() -> str:
+    """The installed ``smc-mm`` next to this interpreter (the venv), else the one on PATH."""
+    here = Path(sys.executable).parent / "smc-mm"
+    found = str(here) if here.exists() else shutil.which("smc-mm")
+    if found is None:
+        pytest.fail("the smc-mm console script is not installed (pip install -e .)")
+    return found
+
+
+def headless_env() -> dict[str, str]:
+    """The environment of every subprocess: headless matplotlib, unbuffered output."""
+    return {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Run ``smc-mm ARGS...`` as a subprocess; returns the CompletedProcess (text mode)."""
+    exe = _console_script()
+
+    def run(*args, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [exe, *map(str, args)], cwd=cwd, env=headless_env(), capture_output=True, text=True,
+            timeout=timeout,
+        )
+
+    return run
+
+
+# -- scenario files ----------------------------------------------------------------------
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+    if isinstance(v, list):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{json.dumps(k)} = {_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def _is_table_array(v) -> bool:
+    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+
+
+def to_toml(data: dict) -> str:
+    """TOML text of a scenario dict: top-level keys, [tables] of values, [[cases]] arrays."""
+    lines = [f"{k} = {_value(v)}" for k, v in data.items() if not isinstance(v, (dict, list))]
+    lines += [f"{k} = {_value(v)}" for k, v in data.items()
+              if isinstance(v, list) and not _is_table_array(v)]
+    for k, v in data.items():
+        if isinstance(v, dict):
+            lines.append(f"\n[{k}]")
+            lines += [f"{json.dumps(kk)} = {_value(vv)}" for kk, vv in v.items()]
+    for k, v in data.items():
+        if isinstance(v, list) and _is_table_array(v):
+            for entry in v:
+                lines.append(f"\n[[{k}]]")
+                lines += [f"{json.dumps(kk)} = {_value(vv)}" for kk, vv in entry.items()]
+    text = "\n".join(lines) + "\n"
+    same = json.dumps(tomllib.loads(text), sort_keys=True) == json.dumps(data, sort_keys=True)
+    assert same, "to_toml did not round-trip"  # (json: NaN equals NaN)
+    return text
+
+
+@pytest.fixture
+def short_scenario() -> dict:
+    """The packaged paper scenario as a dict: one case (lambda=50, k=10), 0.5 s, no sweep."""
+    data = tomllib.loads(paper_scenario_path().read_text(encoding="utf-8"))
+    data.pop("cases")
+    data["simulation"]["duration"] = 0.5
+    data["metrics"]["transient"] = 0.2
+    return copy.deepcopy(data)
+
+
+@pytest.fixture
+def write_scenario(tmp_path):
+    """Write a scenario dict as ``tmp_path/<name>.toml``; returns the path."""
+
+    def write(data: dict, name: str = "scenario") -> Path:
+        path = tmp_path / f"{name}.toml"
+        path.write_text(to_toml(data), encoding="utf-8")
+        return path
+
+    return write
+
+
+# -- example scenario runs, shared between test_examples and test_cli ---------------------
+@pytest.fixture(scope="session")
+def example_toml_run(cli, tmp_path_factory):
+    """``smc-mm run examples/NAME --out DIR [--no-replay]``, run once per session and argument.
+
+    Returns a function ``(name, replay) -> (CompletedProcess, DIR)``.
+    """
+    cache: dict[tuple[str, bool], tuple[subprocess.CompletedProcess, Path]] = {}
+
+    def run(name: str, replay: bool):
+        key = (name, replay)
+        if key not in cache:
+            out = tmp_path_factory.mktemp(Path(name).stem) / "out"
+            args = ["run", EXAMPLES / name, "--out", out] + ([] if replay else ["--no-replay"])
+            cache[key] = (cli(*args), out)
+        return cache[key]
+
+    return run

@@ -1,0 +1,102 @@
+"""Every example runs headless and writes what it promises, and only into its --out folder."""
+
+from __future__ import annotations
+
+import ast
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import EXAMPLES, headless_env
+
+from smc_mm import SimulationResult, load_scenario
+
+CASE_FIGURES = ("paths.png", "torques.png", "angles.png", "errors.png")
+PAPER_DIRS = ("01_lambda50_k10", "02_lambda20_k50", "03_lambda50_k100", "04_lambda100_k100")
+
+# The files each example script promises inside its --out folder.
+PROMISED = {
+    "paper_reproduction.py": ["metrics.json", "summary.png"]
+    + [f"{d}/{f}" for d in PAPER_DIRS for f in ("result.npz", *CASE_FIGURES)],
+    "custom_scenario.py": ["result.npz", *CASE_FIGURES],
+    "robustness.py": ["robustness.png"],
+}
+# The example scenario files, and whether their run also writes the HTML replays.
+TOML_REPLAY = {"fast_circle.toml": True, "fixed_arm.toml": False}
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_example_is_listed():
+    """Each examples/*.py and *.toml is covered here and has a line in examples/README.md."""
+    scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
+    tomls = sorted(p.name for p in EXAMPLES.glob("*.toml"))
+    assert scripts == sorted(PROMISED)
+    assert tomls == sorted(TOML_REPLAY)
+    readme = (EXAMPLES / "README.md").read_text(encoding="utf-8")
+    for name in scripts + tomls:
+        assert f"`{name}`" in readme, name
+
+
+@pytest.mark.parametrize("name", sorted(PROMISED))
+def test_example_script_is_a_short_headless_story(name):
+    """One-line module docstring, an --out option, no plt.show(), under ~60 lines."""
+    source = (EXAMPLES / name).read_text(encoding="utf-8")
+    doc = ast.get_docstring(ast.parse(source))
+    assert doc and "\n" not in doc.strip()
+    assert '"--out"' in source
+    assert "show(" not in source and "subprocess" not in source
+    assert len(source.splitlines()) <= 65
+
+
+@pytest.mark.parametrize("name", sorted(PROMISED))
+def test_example_script_runs(name, tmp_path):
+    """The script exits 0 in a clean folder and writes its promised files under --out only."""
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, str(EXAMPLES / name), "--out", str(out)],
+        cwd=tmp_path, env=headless_env(), capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+    for rel in PROMISED[name]:
+        path = out / rel
+        assert path.is_file(), rel
+        if rel.endswith(".png"):
+            assert path.read_bytes()[:8] == PNG, rel
+        if rel.endswith(".npz"):
+            assert len(SimulationResult.load(path).t) > 1
+    assert not list(out.rglob("*.tmp*"))
+
+
+@pytest.mark.parametrize("name", sorted(TOML_REPLAY))
+def test_example_scenario_is_documented(name):
+    """The file starts with a comment block, loads, and has a description."""
+    path = EXAMPLES / name
+    assert path.read_text(encoding="utf-8").startswith("# ")
+    scenario = load_scenario(path)
+    assert scenario.description
+
+
+@pytest.mark.parametrize("name", sorted(TOML_REPLAY))
+def test_example_scenario_runs_and_tracks(name, example_toml_run):
+    """`smc-mm run` exits 0, writes every case, and each case tracks (ee RMS < 1 mm)."""
+    replay = TOML_REPLAY[name]
+    proc, out = example_toml_run(name, replay)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    doc = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
+    scenario = load_scenario(EXAMPLES / name)
+    assert len(doc["cases"]) == max(1, len(scenario.cases))
+    assert (out / "summary.png").read_bytes()[:8] == PNG
+    for rec in doc["cases"]:
+        assert rec["label"] in proc.stdout
+        assert rec["law"] == scenario.controller.law
+        assert rec["ee_rms_error_m"] < 1e-3
+        folder = out / rec["dir"]
+        assert (folder / "result.npz").is_file()
+        for fig in CASE_FIGURES:
+            assert (folder / fig).read_bytes()[:8] == PNG
+        assert (folder / "replay.html").is_file() == replay
