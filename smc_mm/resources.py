@@ -9,13 +9,14 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["packaged_scenario", "packaged_urdf", "resolve_packaged"]
+__all__ = ["packaged_reference", "packaged_scenario", "packaged_urdf", "resolve_packaged"]
 
 _PACKAGE = "smc_mm"
 
 
 def _data_path(*parts: str) -> Path:
-    return Path(str(resources.files(_PACKAGE).joinpath("/".join(parts))))
+    root = resources.files(_PACKAGE)
+    return Path(str(root.joinpath("/".join(parts)) if parts else root))
 
 
 def packaged_urdf(name: str = "mm2link.urdf") -> Path:
@@ -26,6 +27,21 @@ def packaged_urdf(name: str = "mm2link.urdf") -> Path:
 def packaged_scenario(name: str = "paper.toml") -> Path:
     """Path of a scenario TOML shipped with smc_mm (default: the paper's scenario)."""
     return _data_path("scenarios", name)
+
+
+def packaged_reference(path: str | Path) -> str:
+    """``"package://smc_mm/<rel>"`` for a file inside the installed package, else the absolute path.
+
+    Result files store this, so a result made from a packaged URDF rebuilds its robot on
+    another machine or from another install.
+    """
+    path = Path(path).resolve()
+    root = _data_path().resolve()
+    try:
+        rel = path.relative_to(root)
+    except ValueError:
+        return str(path)
+    return "package://smc_mm/" + rel.as_posix()
 
 
 def resolve_packaged(spec: str, base_dir: Path | None = None) -> Path:

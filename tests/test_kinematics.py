@@ -83,10 +83,10 @@ def test_base_link_frame_sits_at_base_pose(robot):
 
 
 def test_frame_positions_batch_equals_single_calls(robot):
-    """frame_positions(qs) stacks frame_position(q) for each row."""
+    """frame_positions(qs) stacks frame_position(q) for each row (to round-off)."""
     qs = np.array([_config(z) for z, _, _ in _states(3, 7)])
     expected = np.array([robot.frame_position(q, "link_2") for q in qs])
-    np.testing.assert_array_equal(robot.frame_positions(qs, "link_2"), expected)
+    np.testing.assert_allclose(robot.frame_positions(qs, "link_2"), expected, rtol=0, atol=1e-14)
 
 
 @pytest.mark.parametrize("frame", FRAMES)

@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from ..bases import Base, base_from_kind
 from ..errors import ConfigError, FrameError, UrdfError
-from ..resources import packaged_urdf
+from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
 from .coordinates import CoordinateMap
 from .variant import ModelVariant
@@ -165,7 +165,7 @@ class RobotModel:
     def describe(self) -> dict:
         """Plain data that rebuilds this model (stored in result files)."""
         return {
-            "urdf": str(self.urdf_path),
+            "urdf": packaged_reference(self.urdf_path),
             "base": self.base.kind,
             "ee_frame": self.ee_frame,
             "variant": {
@@ -178,8 +178,9 @@ class RobotModel:
 
     @classmethod
     def from_description(cls, desc: dict) -> RobotModel:
-        """Inverse of :meth:`describe`."""
-        return cls(desc["urdf"], desc["base"], desc["ee_frame"], ModelVariant(**desc["variant"]))
+        """Inverse of :meth:`describe` (``package://smc_mm/...`` URDFs resolve in this install)."""
+        urdf = resolve_packaged(desc["urdf"])
+        return cls(urdf, desc["base"], desc["ee_frame"], ModelVariant(**desc["variant"]))
 
     # -- sizes and index maps ----------------------------------------------------------
     @property
