@@ -33,19 +33,15 @@ def _console_script() -> str:
     return found
 
 
-def headless_env() -> dict[str, str]:
-    """The environment of every subprocess: headless matplotlib, unbuffered output."""
-    return {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
-
-
 @pytest.fixture(scope="session")
 def cli():
     """Run ``smc-mm ARGS...`` as a subprocess; returns the CompletedProcess (text mode)."""
     exe = _console_script()
+    env = {**os.environ, "MPLBACKEND": "Agg"}  # headless matplotlib
 
     def run(*args, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
         return subprocess.run(
-            [exe, *map(str, args)], cwd=cwd, env=headless_env(), capture_output=True, text=True,
+            [exe, *map(str, args)], cwd=cwd, env=env, capture_output=True, text=True,
             timeout=timeout,
         )
 

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import ast
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
-from conftest import EXAMPLES, headless_env
 
 from smc_mm import SimulationResult, load_scenario
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 CASE_FIGURES = ("paths.png", "torques.png", "angles.png", "errors.png")
 PAPER_DIRS = ("01_lambda50_k10", "02_lambda20_k50", "03_lambda50_k100", "04_lambda100_k100")
@@ -56,7 +59,8 @@ def test_example_script_runs(name, tmp_path):
     out = tmp_path / "out"
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / name), "--out", str(out)],
-        cwd=tmp_path, env=headless_env(), capture_output=True, text=True, timeout=120,
+        cwd=tmp_path, env={**os.environ, "MPLBACKEND": "Agg"}, capture_output=True, text=True,
+        timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
