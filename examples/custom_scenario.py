@@ -21,8 +21,12 @@ from smc_mm import (
 from smc_mm.plotting import plot_case, save_figures
 
 parser = argparse.ArgumentParser(description=__doc__)
-parser.add_argument("--out", type=Path, default=Path("out") / "custom_scenario",
-                    help="output folder (result.npz and the figures)")
+parser.add_argument(
+    "--out",
+    type=Path,
+    default=Path("out") / "custom_scenario",
+    help="output folder (result.npz and the figures)",
+)
 args = parser.parse_args()
 
 # 1. The paper's robot (the URDF shipped with smc_mm) on a planar base.

@@ -10,8 +10,12 @@ from smc_mm.report import format_table, write_report
 from smc_mm.runner import run_cases
 
 parser = argparse.ArgumentParser(description=__doc__)
-parser.add_argument("--out", type=Path, default=Path("out") / "paper_reproduction",
-                    help="output folder (metrics.json, figures, results)")
+parser.add_argument(
+    "--out",
+    type=Path,
+    default=Path("out") / "paper_reproduction",
+    help="output folder (metrics.json, figures, results)",
+)
 parser.add_argument("--replay", action="store_true", help="also write HTML replays")
 args = parser.parse_args()
 

@@ -11,8 +11,9 @@ from smc_mm.runner import run_cases
 from smc_mm.scenario import CaseSpec, ControllerSpec
 
 parser = argparse.ArgumentParser(description=__doc__)
-parser.add_argument("--out", type=Path, default=Path("out") / "robustness",
-                    help="folder for the summary figure")
+parser.add_argument(
+    "--out", type=Path, default=Path("out") / "robustness", help="folder for the summary figure"
+)
 args = parser.parse_args()
 
 # 1. The paper's scenario, 5 s, and two controllers on the nominal (URDF) model: the paper's
@@ -42,8 +43,10 @@ for plant_name, plant in (("exact", ModelVariant()), ("heavy", heavy)):
 #    to the limits.
 print(f"{'case':<12} {'ee RMS [mm]':>12} {'ee max [mm]':>12} {'min margin':>11}")
 for label, m in rows:
-    print(f"{label:<12} {1e3 * m.ee_rms_error_m:>12.4f} {1e3 * m.ee_max_error_m:>12.4f} "
-          f"{min(m.saturation_margin):>11.3f}")
+    print(
+        f"{label:<12} {1e3 * m.ee_rms_error_m:>12.4f} {1e3 * m.ee_max_error_m:>12.4f} "
+        f"{min(m.saturation_margin):>11.3f}"
+    )
 
 # 5. One summary figure of the four runs.
 paths = save_figures({"robustness": plot_summary(records, results)}, args.out)

@@ -25,8 +25,13 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-replay", action="store_true", help="do not write HTML replays")
     p.add_argument("--no-figures", action="store_true", help="do not write figures")
-    p.add_argument("--replay-fps", type=float, default=30.0, metavar="N",
-                   help="frames per second of the HTML replays (default 30)")
+    p.add_argument(
+        "--replay-fps",
+        type=float,
+        default=30.0,
+        metavar="N",
+        help="frames per second of the HTML replays (default 30)",
+    )
     p.add_argument("--quiet", action="store_true", help="print only the results table")
 
 
@@ -38,14 +43,20 @@ def _parser() -> argparse.ArgumentParser:
         description="Sliding-mode trajectory tracking of URDF mobile manipulators.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    p = sub.add_parser("paper", help="reproduce the paper's four gain cases",
-                       description="Run the paper's four (lambda, k) cases on the packaged "
-                                   "scenario and check its claims.")
+    p = sub.add_parser(
+        "paper",
+        help="reproduce the paper's four gain cases",
+        description="Run the paper's four (lambda, k) cases on the packaged "
+        "scenario and check its claims.",
+    )
     _add_output_options(p)
     p.set_defaults(func=_cmd_paper)
-    r = sub.add_parser("run", help="run a scenario file",
-                       description="Run a scenario TOML file (see examples/ and "
-                                   "smc_mm/scenarios/paper.toml for the keys).")
+    r = sub.add_parser(
+        "run",
+        help="run a scenario file",
+        description="Run a scenario TOML file (see examples/ and "
+        "smc_mm/scenarios/paper.toml for the keys).",
+    )
     r.add_argument("scenario", type=Path, help="scenario TOML file")
     _add_output_options(r)
     r.set_defaults(func=_cmd_run)
@@ -78,10 +89,17 @@ def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
     if not args.quiet:
         print("writing results, figures and replays ...", file=sys.stderr, flush=True)
     records = write_report(
-        args.out, scenario, runs, figures=not args.no_figures, replay=not args.no_replay,
-        replay_fps=args.replay_fps, extra=extra,
+        args.out,
+        scenario,
+        runs,
+        figures=not args.no_figures,
+        replay=not args.no_replay,
+        replay_fps=args.replay_fps,
+        extra=extra,
     )
-    print(f"scenario: {scenario.name} ({scenario.source}); errors after t >= {scenario.transient:g} s")
+    print(
+        f"scenario: {scenario.name} ({scenario.source}); errors after t >= {scenario.transient:g} s"
+    )
     print(format_table(records))
     return records
 

@@ -65,7 +65,10 @@ def format_table(records: Sequence[dict]) -> str:
         f"{'case':<22} {'ee RMS':>9} {'ee max':>9} {'chat j1':>8} {'chat j2':>8} "
         f"{'margin j1':>9} {'margin j2':>9} {'sat% j1':>8} {'sat% j2':>8}"
     )
-    units = f"{'':<22} {'[mm]':>9} {'[mm]':>9} {'[-]':>8} {'[-]':>8} {'[-]':>9} {'[-]':>9} {'':>8} {'':>8}"
+    units = (
+        f"{'':<22} {'[mm]':>9} {'[mm]':>9} {'[-]':>8} {'[-]':>8} {'[-]':>9} {'[-]':>9} "
+        f"{'':>8} {'':>8}"
+    )
     lines = [head, units, "-" * len(head)]
     for r in records:
         ch = list(r["chattering_index"]) + [float("nan")] * 2
@@ -91,11 +94,11 @@ def write_report(
 ) -> list[dict]:
     """Write metrics.json, per-case results, figures and replays; return the case records."""
     out = Path(out_dir)
+    # Every number first: a failure here leaves no folder and no file behind.
+    slugs = [case_slug(case, i) for i, (case, _) in enumerate(runs)]
+    records = [case_record(case, result, scenario.transient) for case, result in runs]
     out.mkdir(parents=True, exist_ok=True)
-    records = []
-    for i, (case, result) in enumerate(runs):
-        slug = case_slug(case, i)
-        rec = case_record(case, result, scenario.transient)
+    for slug, rec, (case, result) in zip(slugs, records, runs):
         rec["dir"] = slug
         rec["result_file"] = f"{slug}/result.npz"
         result.save(out / slug / "result.npz")
@@ -109,7 +112,6 @@ def write_report(
 
             write_case_replay(result, out / slug / "replay.html", fps=replay_fps)
             rec["replay"] = f"{slug}/replay.html"
-        records.append(rec)
     if figures:
         from .plotting import plot_summary, save_figures
 

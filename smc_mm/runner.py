@@ -33,7 +33,9 @@ class Prepared:
 def _by_name(names, values: dict[str, float], what: str) -> np.ndarray:
     unknown = sorted(set(values) - set(names))
     if unknown:
-        raise ConfigError(f"{what} names unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}")
+        raise ConfigError(
+            f"{what} names unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}"
+        )
     return np.array([values.get(n, 0.0) for n in names], dtype=float)
 
 
@@ -69,11 +71,16 @@ def make_controller(spec: ControllerSpec, nominal: RobotModel) -> Controller:
     raise ConfigError(f"unknown control law {spec.law!r}; valid: computed_torque, smc")
 
 
-def run_case(scenario: Scenario, case: CaseSpec, prepared: Prepared | None = None) -> SimulationResult:
+def run_case(
+    scenario: Scenario, case: CaseSpec, prepared: Prepared | None = None
+) -> SimulationResult:
     """Simulate one case of a scenario."""
     p = prepared if prepared is not None else prepare(scenario)
     controller = make_controller(case.controller, p.nominal)
-    meta = {"scenario": scenario.describe(), "case": {"label": case.label, **case.controller.describe()}}
+    meta = {
+        "scenario": scenario.describe(),
+        "case": {"label": case.label, **case.controller.describe()},
+    }
     return simulate(
         p.plant, controller, p.reference, p.actuators, scenario.simulation, p.q0, p.v0, meta
     )

@@ -104,8 +104,14 @@ def _jsonable(x):
 
 
 # -- strict table reading ------------------------------------------------------------------
-_KIND_NAMES = {float: "a number", int: "an integer", str: "a string", bool: "true or false",
-               dict: "a table", list: "a list"}
+_KIND_NAMES = {
+    float: "a number",
+    int: "an integer",
+    str: "a string",
+    bool: "true or false",
+    dict: "a table",
+    list: "a list",
+}
 
 
 class _Table:
@@ -131,17 +137,21 @@ class _Table:
         value = self.data[name]
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
-        if kind is not None and not isinstance(value, kind) or isinstance(value, bool) and kind in (
-            float,
-            int,
+        if (
+            kind is not None
+            and not isinstance(value, kind)
+            or isinstance(value, bool)
+            and kind
+            in (
+                float,
+                int,
+            )
         ):
             kinds = kind if isinstance(kind, tuple) else (kind,)
             want = " or ".join(
                 _KIND_NAMES.get(k, k.__name__) for k in kinds if not (k is int and float in kinds)
             )
-            raise ConfigError(
-                f"{self.source}: {self.key(name)} must be {want}, got {value!r}"
-            )
+            raise ConfigError(f"{self.source}: {self.key(name)} must be {want}, got {value!r}")
         return value
 
     def floats(self, name: str, n: int | None = None, default=dataclasses.MISSING):
@@ -186,21 +196,29 @@ def _checked(source: str, where: str, build):
 def _controller(tab: _Table, defaults: ControllerSpec | None) -> ControllerSpec:
     law = tab.get("law", str, defaults.law if defaults else "smc")
     if law not in LAWS:
-        raise ConfigError(f"{tab.source}: {tab.key('law')} {law!r} unknown; valid: {', '.join(LAWS)}")
+        raise ConfigError(
+            f"{tab.source}: {tab.key('law')} {law!r} unknown; valid: {', '.join(LAWS)}"
+        )
     base = defaults.gains if defaults is not None and defaults.law == law else None
     if law == "smc":
         d = base if isinstance(base, SmcGains) else SmcGains()
-        gains = _checked(tab.source, tab.path, lambda: SmcGains(
-            lam=tab.floats("lambda", default=d.lam),
-            k=tab.floats("k", default=d.k),
-            boundary=tab.floats("boundary", default=d.boundary),
-            switching=tab.get("switching", str, d.switching),
-        ))
+        gains = _checked(
+            tab.source,
+            tab.path,
+            lambda: SmcGains(
+                lam=tab.floats("lambda", default=d.lam),
+                k=tab.floats("k", default=d.k),
+                boundary=tab.floats("boundary", default=d.boundary),
+                switching=tab.get("switching", str, d.switching),
+            ),
+        )
     else:
         d = base if isinstance(base, PDGains) else PDGains()
-        gains = _checked(tab.source, tab.path, lambda: PDGains(
-            kp=tab.floats("kp", default=d.kp), kd=tab.floats("kd", default=d.kd)
-        ))
+        gains = _checked(
+            tab.source,
+            tab.path,
+            lambda: PDGains(kp=tab.floats("kp", default=d.kp), kd=tab.floats("kd", default=d.kd)),
+        )
     return ControllerSpec(law, gains)
 
 
@@ -209,14 +227,19 @@ def _limit(tab: _Table) -> TorqueSpeedLimit:
     if kind == "unlimited":
         lim = TorqueSpeedLimit()
     elif kind == "constant":
-        lim = _checked(tab.source, tab.path, lambda: TorqueSpeedLimit.constant(tab.get("max", float)))
+        lim = _checked(
+            tab.source, tab.path, lambda: TorqueSpeedLimit.constant(tab.get("max", float))
+        )
     elif kind == "torque_speed":
-        lim = _checked(tab.source, tab.path, lambda: TorqueSpeedLimit(
-            tab.get("stall", float), tab.get("slope", float)
-        ))
+        lim = _checked(
+            tab.source,
+            tab.path,
+            lambda: TorqueSpeedLimit(tab.get("stall", float), tab.get("slope", float)),
+        )
     else:
         raise ConfigError(
-            f"{tab.source}: {tab.key('kind')} {kind!r} unknown; valid: constant, torque_speed, unlimited"
+            f"{tab.source}: {tab.key('kind')} {kind!r} unknown; "
+            "valid: constant, torque_speed, unlimited"
         )
     tab.finish()
     return lim
@@ -229,12 +252,16 @@ def _variant(tab: _Table) -> ModelVariant:
             raise ConfigError(
                 f"{tab.source}: {tab.key('joint_mass_scale')}.{joint} must be a number, got {x!r}"
             )
-    v = _checked(tab.source, tab.path, lambda: ModelVariant(
-        mass_scale=tab.get("mass_scale", float, 1.0),
-        joint_mass_scale={str(k): float(x) for k, x in scales.items()},
-        payload_mass=tab.get("payload_mass", float, 0.0),
-        payload_radius=tab.get("payload_radius", float, 0.0),
-    ))
+    v = _checked(
+        tab.source,
+        tab.path,
+        lambda: ModelVariant(
+            mass_scale=tab.get("mass_scale", float, 1.0),
+            joint_mass_scale={str(k): float(x) for k, x in scales.items()},
+            payload_mass=tab.get("payload_mass", float, 0.0),
+            payload_radius=tab.get("payload_radius", float, 0.0),
+        ),
+    )
     tab.finish()
     return v
 
@@ -247,7 +274,9 @@ def _offsets(tab: _Table) -> dict[str, float]:
     return out
 
 
-def scenario_from_dict(data: Mapping, base_dir: Path | None = None, source: str = "<dict>") -> Scenario:
+def scenario_from_dict(
+    data: Mapping, base_dir: Path | None = None, source: str = "<dict>"
+) -> Scenario:
     """Validate a parsed scenario table (see ``paper.toml`` for the keys).
 
     Raises:
@@ -269,27 +298,35 @@ def scenario_from_dict(data: Mapping, base_dir: Path | None = None, source: str 
         kind = bp.get("kind", str, "line")
         if kind != "line":
             raise ConfigError(f"{source}: base_path.kind {kind!r} unknown; valid: line")
-        base_path = _checked(source, "base_path", lambda: StraightLinePath(
-            start=bp.floats("start", 2, (0.0, 0.0)),
-            heading=bp.get("heading", float, 0.0),
-            speed=bp.get("speed", float, 0.1),
-            ramp_time=bp.get("ramp_time", float, 0.0),
-        ))
+        base_path = _checked(
+            source,
+            "base_path",
+            lambda: StraightLinePath(
+                start=bp.floats("start", 2, (0.0, 0.0)),
+                heading=bp.get("heading", float, 0.0),
+                speed=bp.get("speed", float, 0.1),
+                ramp_time=bp.get("ramp_time", float, 0.0),
+            ),
+        )
     bp.finish()
 
     ep = top.sub("ee_path", required=True)
     kind = ep.get("kind", str, "circle")
     if kind != "circle":
         raise ConfigError(f"{source}: ee_path.kind {kind!r} unknown; valid: circle")
-    ee_path = _checked(source, "ee_path", lambda: CirclePath(
-        center=ep.floats("center", 3),
-        radius=ep.get("radius", float),
-        period=ep.get("period", float),
-        plane=ep.get("plane", str, "xy"),
-        phase=ep.get("phase", float, 0.0),
-        direction=ep.get("direction", int, 1),
-        moves_with_base=ep.get("moves_with_base", bool, base != "fixed"),
-    ))
+    ee_path = _checked(
+        source,
+        "ee_path",
+        lambda: CirclePath(
+            center=ep.floats("center", 3),
+            radius=ep.get("radius", float),
+            period=ep.get("period", float),
+            plane=ep.get("plane", str, "xy"),
+            phase=ep.get("phase", float, 0.0),
+            direction=ep.get("direction", int, 1),
+            moves_with_base=ep.get("moves_with_base", bool, base != "fixed"),
+        ),
+    )
     ep.finish()
 
     ikt = top.sub("ik")
@@ -313,12 +350,16 @@ def scenario_from_dict(data: Mapping, base_dir: Path | None = None, source: str 
     ini.finish()
 
     st = top.sub("simulation")
-    simulation = _checked(source, "simulation", lambda: SimulationConfig(
-        duration=st.get("duration", float, 10.0),
-        control_rate=st.get("control_rate", float, 1000.0),
-        integrator=st.get("integrator", str, "semi_implicit_euler"),
-        substeps=st.get("substeps", int, 1),
-    ))
+    simulation = _checked(
+        source,
+        "simulation",
+        lambda: SimulationConfig(
+            duration=st.get("duration", float, 10.0),
+            control_rate=st.get("control_rate", float, 1000.0),
+            integrator=st.get("integrator", str, "semi_implicit_euler"),
+            substeps=st.get("substeps", int, 1),
+        ),
+    )
     st.finish()
 
     plant = _variant(top.sub("plant"))
@@ -348,11 +389,26 @@ def scenario_from_dict(data: Mapping, base_dir: Path | None = None, source: str 
         cases.append(CaseSpec(label or _default_label(spec), spec))
     top.finish()
     return Scenario(
-        name=name, description=description, urdf=urdf, base=base, ee_frame=ee_frame,
-        base_path=base_path, ee_path=ee_path, ik=ik, elbow=elbow, controller=controller,
-        actuators=actuators, initial_offset=initial_offset, initial_rate_offset=initial_rate,
-        simulation=simulation, plant=plant, nominal=nominal, transient=transient,
-        cases=tuple(cases), source=source, raw=data,
+        name=name,
+        description=description,
+        urdf=urdf,
+        base=base,
+        ee_frame=ee_frame,
+        base_path=base_path,
+        ee_path=ee_path,
+        ik=ik,
+        elbow=elbow,
+        controller=controller,
+        actuators=actuators,
+        initial_offset=initial_offset,
+        initial_rate_offset=initial_rate,
+        simulation=simulation,
+        plant=plant,
+        nominal=nominal,
+        transient=transient,
+        cases=tuple(cases),
+        source=source,
+        raw=data,
     )
 
 

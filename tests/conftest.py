@@ -41,7 +41,11 @@ def cli():
 
     def run(*args, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
         return subprocess.run(
-            [exe, *map(str, args)], cwd=cwd, env=env, capture_output=True, text=True,
+            [exe, *map(str, args)],
+            cwd=cwd,
+            env=env,
+            capture_output=True,
+            text=True,
             timeout=timeout,
         )
 
@@ -72,8 +76,11 @@ def _is_table_array(v) -> bool:
 def to_toml(data: dict) -> str:
     """TOML text of a scenario dict: top-level keys, [tables] of values, [[cases]] arrays."""
     lines = [f"{k} = {_value(v)}" for k, v in data.items() if not isinstance(v, (dict, list))]
-    lines += [f"{k} = {_value(v)}" for k, v in data.items()
-              if isinstance(v, list) and not _is_table_array(v)]
+    lines += [
+        f"{k} = {_value(v)}"
+        for k, v in data.items()
+        if isinstance(v, list) and not _is_table_array(v)
+    ]
     for k, v in data.items():
         if isinstance(v, dict):
             lines.append(f"\n[{k}]")

@@ -71,39 +71,71 @@ def _unknown_case_key(d, tmp_path):
 # (id, mutation of the scenario dict, words the error line must contain)
 BAD_SCENARIOS = [
     ("missing_urdf", _missing_urdf, ["URDF file not found", "no_such_robot.urdf"]),
-    ("unknown_ee_frame", _set("robot", "ee_frame", "tool0"),
-     ["unknown frame 'tool0'", "frames:", "ee", "link_2"]),
+    (
+        "unknown_ee_frame",
+        _set("robot", "ee_frame", "tool0"),
+        ["unknown frame 'tool0'", "frames:", "ee", "link_2"],
+    ),
     ("lambda_zero", _set("controller", "lambda", 0.0), ["lambda must be > 0", "0.0"]),
     ("lambda_negative", _set("controller", "lambda", -5.0), ["lambda must be > 0", "-5.0"]),
-    ("lambda_one_coordinate_zero", _set("controller", "lambda", [50.0, 50.0, 50.0, 0.0, 50.0]),
-     ["lambda must be > 0"]),
+    (
+        "lambda_one_coordinate_zero",
+        _set("controller", "lambda", [50.0, 50.0, 50.0, 0.0, 50.0]),
+        ["lambda must be > 0"],
+    ),
     ("k_negative", _set("controller", "k", -1.0), ["k must be >= 0", "-1.0"]),
     ("boundary_zero", _set("controller", "boundary", 0.0), ["boundary (Phi) must be > 0", "0.0"]),
     ("boundary_negative", _set("controller", "boundary", -0.05), ["boundary (Phi) must be > 0"]),
-    ("control_rate_zero", _set("simulation", "control_rate", 0.0),
-     ["control_rate must be > 0", "0.0"]),
-    ("control_rate_negative", _set("simulation", "control_rate", -1000.0),
-     ["control_rate must be > 0", "-1000.0"]),
+    (
+        "control_rate_zero",
+        _set("simulation", "control_rate", 0.0),
+        ["control_rate must be > 0", "0.0"],
+    ),
+    (
+        "control_rate_negative",
+        _set("simulation", "control_rate", -1000.0),
+        ["control_rate must be > 0", "-1000.0"],
+    ),
     ("duration_zero", _set("simulation", "duration", 0.0), ["duration must be a positive", "0.0"]),
-    ("duration_negative", _set("simulation", "duration", -1.0),
-     ["duration must be a positive", "-1.0"]),
-    ("unknown_switching", _set("controller", "switching", "signum"),
-     ["unknown switching function 'signum'", "arctan, sat, sigmoid, sign, tanh"]),
-    ("unknown_key", _unknown_key("controller.lamda"),
-     ["unknown key 'controller.lamda'", "lambda"]),
-    ("unknown_key_simulation", _unknown_key("simulation.durration"),
-     ["unknown key 'simulation.durration'", "duration"]),
+    (
+        "duration_negative",
+        _set("simulation", "duration", -1.0),
+        ["duration must be a positive", "-1.0"],
+    ),
+    (
+        "unknown_switching",
+        _set("controller", "switching", "signum"),
+        ["unknown switching function 'signum'", "arctan, sat, sigmoid, sign, tanh"],
+    ),
+    ("unknown_key", _unknown_key("controller.lamda"), ["unknown key 'controller.lamda'", "lambda"]),
+    (
+        "unknown_key_simulation",
+        _unknown_key("simulation.durration"),
+        ["unknown key 'simulation.durration'", "duration"],
+    ),
     ("unknown_key_top_level", _unknown_key("nmae"), ["unknown key 'nmae'", "name"]),
     ("unknown_key_in_case", _unknown_case_key, ["unknown key 'cases[1].kk'", "lambda"]),
     ("unknown_law", _set("controller", "law", "pid"), ["'pid'", "computed_torque, smc"]),
-    ("unreachable_circle", _set("ee_path", "radius", 0.6),
-     ["out of reach at t = 0.000 s", "distance 1.2000 m"]),
-    ("transient_longer_than_run", _set("metrics", "transient", 1.0),
-     ["metrics.transient", "fewer than 2 samples"]),
-    ("radius_not_a_number", _set("ee_path", "radius", "big"),
-     ["ee_path.radius must be a number", "'big'"]),
-    ("joint_mass_scale_not_a_number", _set("plant", "joint_mass_scale", {"joint_1": "x"}),
-     ["plant.joint_mass_scale.joint_1 must be a number", "'x'"]),
+    (
+        "unreachable_circle",
+        _set("ee_path", "radius", 0.6),
+        ["out of reach at t = 0.000 s", "distance 1.2000 m"],
+    ),
+    (
+        "transient_longer_than_run",
+        _set("metrics", "transient", 1.0),
+        ["metrics.transient", "fewer than 2 samples"],
+    ),
+    (
+        "radius_not_a_number",
+        _set("ee_path", "radius", "big"),
+        ["ee_path.radius must be a number", "'big'"],
+    ),
+    (
+        "joint_mass_scale_not_a_number",
+        _set("plant", "joint_mass_scale", {"joint_1": "x"}),
+        ["plant.joint_mass_scale.joint_1 must be a number", "'x'"],
+    ),
     # 1e15 samples of 8 bytes exceed any 64-bit address space: allocation fails at once.
     ("duration_too_long_to_sample", _set("simulation", "duration", 1.0e12), ["out of memory"]),
     ("diverging_low_rate", _diverging_low_rate, ["simulation diverged at t = "]),
@@ -141,8 +173,9 @@ def test_the_base_scenario_runs(cli, short_scenario, write_scenario, tmp_path):
     assert (tmp_path / "out" / "metrics.json").is_file()
 
 
-@pytest.mark.parametrize(("mutate", "words"), [c[1:] for c in BAD_SCENARIOS],
-                         ids=[c[0] for c in BAD_SCENARIOS])
+@pytest.mark.parametrize(
+    ("mutate", "words"), [c[1:] for c in BAD_SCENARIOS], ids=[c[0] for c in BAD_SCENARIOS]
+)
 def test_bad_scenario(cli, short_scenario, write_scenario, tmp_path, mutate, words):
     """A bad scenario fails cleanly with a message naming the bad value and what is valid."""
     proc, out = _run_bad(cli, short_scenario, write_scenario, tmp_path, mutate)
@@ -241,15 +274,23 @@ def test_out_is_an_existing_file(cli, tmp_path):
     assert target.read_text(encoding="utf-8") == "keep me"
 
 
-@pytest.mark.parametrize(("option", "words"), [
-    (["replay", "RESULT", "--html", "OUT/replay.html", "--fps", "0"], ["--fps", "positive"]),
-    (["replay", "RESULT", "--html", "OUT/replay.html", "--speed", "-1"], ["--speed", "positive"]),
-    (["paper", "--out", "OUT", "--replay-fps", "0"], ["--replay-fps must be > 0"]),
-], ids=["replay_fps", "replay_speed", "paper_replay_fps"])
+@pytest.mark.parametrize(
+    ("option", "words"),
+    [
+        (["replay", "RESULT", "--html", "OUT/replay.html", "--fps", "0"], ["--fps", "positive"]),
+        (
+            ["replay", "RESULT", "--html", "OUT/replay.html", "--speed", "-1"],
+            ["--speed", "positive"],
+        ),
+        (["paper", "--out", "OUT", "--replay-fps", "0"], ["--replay-fps must be > 0"]),
+    ],
+    ids=["replay_fps", "replay_speed", "paper_replay_fps"],
+)
 def test_bad_option_value(cli, tmp_path, option, words):
     """A non-positive frame rate or speed is refused before anything is simulated or written."""
     (tmp_path / "result.npz").write_bytes(b"")  # never read: the options are checked first
     out = tmp_path / "out"
-    args = [a.replace("RESULT", str(tmp_path / "result.npz")).replace("OUT", str(out))
-            for a in option]
+    args = [
+        a.replace("RESULT", str(tmp_path / "result.npz")).replace("OUT", str(out)) for a in option
+    ]
     assert_clean_failure(cli(*args), tmp_path, out, *words)

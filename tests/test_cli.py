@@ -148,13 +148,15 @@ def test_run_example_scenario(example_toml_run):
     assert (out / "summary.png").read_bytes()[:8] == PNG
 
 
-def test_run_in_process_without_figures_or_replays(short_scenario, write_scenario, tmp_path,
-                                                   capsys):
+def test_run_in_process_without_figures_or_replays(
+    short_scenario, write_scenario, tmp_path, capsys
+):
     """main(["run", ...]) returns 0; --no-figures and --no-replay leave only data files."""
     path = write_scenario(short_scenario, "short")
     out = tmp_path / "out"
-    assert main(["run", str(path), "--out", str(out), "--no-figures", "--no-replay",
-                 "--quiet"]) == 0
+    assert (
+        main(["run", str(path), "--out", str(out), "--no-figures", "--no-replay", "--quiet"]) == 0
+    )
     captured = capsys.readouterr()
     assert captured.err == ""
     assert "lambda=50, k=10" in captured.out

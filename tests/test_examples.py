@@ -59,7 +59,10 @@ def test_example_script_runs(name, tmp_path):
     out = tmp_path / "out"
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / name), "--out", str(out)],
-        cwd=tmp_path, env={**os.environ, "MPLBACKEND": "Agg"}, capture_output=True, text=True,
+        cwd=tmp_path,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+        capture_output=True,
+        text=True,
         timeout=120,
     )
     assert proc.returncode == 0, proc.stderr

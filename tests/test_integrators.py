@@ -20,8 +20,13 @@ def robot() -> RobotModel:
 
 
 def _unlimited(robot, integrator):
-    return PlantStepper(robot.model, np.full(robot.nv, np.inf), np.zeros(robot.nv), integrator,
-                        0 if robot.coords.planar is not None else None)
+    return PlantStepper(
+        robot.model,
+        np.full(robot.nv, np.inf),
+        np.zeros(robot.nv),
+        integrator,
+        0 if robot.coords.planar is not None else None,
+    )
 
 
 def _invariants(robot, data, q, v):
@@ -115,8 +120,9 @@ def test_dexpinv_series_gives_the_body_velocity_on_the_manifold(robot):
 
 def test_semi_implicit_euler_step_by_hand(robot):
     """One step: v+ = v + h ABA(q, v, clip(tau, env(v))), q+ = q (+) h v+ (paper limits)."""
-    lim = ActuatorLimits.from_mapping(NAMES, {"joint_1": PAPER_ARM_LIMITS[0],
-                                              "joint_2": PAPER_ARM_LIMITS[1]})
+    lim = ActuatorLimits.from_mapping(
+        NAMES, {"joint_1": PAPER_ARM_LIMITS[0], "joint_2": PAPER_ARM_LIMITS[1]}
+    )
     stepper = PlantStepper(robot.model, lim.stall, lim.slope, "semi_implicit_euler", 0)
     data = robot.model.createData()
     rng = np.random.default_rng(5)

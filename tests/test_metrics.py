@@ -37,11 +37,24 @@ def make_result(
     for name, stall in zip(NAMES[3:], stalls):
         actuators[name] = {"kind": "constant", "stall": stall, "slope": 0.0}
     return SimulationResult(
-        t=t, q=np.zeros((N, 6)), v=zeros.copy(), z=z, zd=zeros.copy(), z_ref=z_ref,
-        zd_ref=zeros.copy(), zdd_ref=zeros.copy(), tau_cmd=cmd, tau_applied=applied,
-        tau_limit=np.asarray(tau_limit, dtype=float), s=np.full((N, 5), np.nan),
-        ee_pos=ee_pos, ee_ref=ee_ref, base_pose=z[:, :3], base_ref=z_ref[:, :3],
-        coordinate_names=NAMES, arm_index=np.array([3, 4]),
+        t=t,
+        q=np.zeros((N, 6)),
+        v=zeros.copy(),
+        z=z,
+        zd=zeros.copy(),
+        z_ref=z_ref,
+        zd_ref=zeros.copy(),
+        zdd_ref=zeros.copy(),
+        tau_cmd=cmd,
+        tau_applied=applied,
+        tau_limit=np.asarray(tau_limit, dtype=float),
+        s=np.full((N, 5), np.nan),
+        ee_pos=ee_pos,
+        ee_ref=ee_ref,
+        base_pose=z[:, :3],
+        base_ref=z_ref[:, :3],
+        coordinate_names=NAMES,
+        arm_index=np.array([3, 4]),
         metadata={"actuators": actuators, "angular": [False, False, True, False, False]},
     )
 

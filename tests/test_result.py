@@ -21,7 +21,8 @@ from smc_mm.trajectories import CirclePath, StraightLinePath
 
 # Every array field of the dataclass (read off the class, not the module's own save list).
 ARRAYS = [
-    f.name for f in dataclasses.fields(SimulationResult)
+    f.name
+    for f in dataclasses.fields(SimulationResult)
     if f.name not in ("coordinate_names", "arm_index", "metadata")
 ]
 
@@ -29,8 +30,12 @@ ARRAYS = [
 def _run(robot: RobotModel) -> SimulationResult:
     """A 50 ms closed-loop run of the paper's scenario on ``robot`` (extra metadata included)."""
     cfg = SimulationConfig(duration=0.05)
-    ref = joint_reference(robot, cfg.time_grid(), StraightLinePath(speed=0.1),
-                          CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0))
+    ref = joint_reference(
+        robot,
+        cfg.time_grid(),
+        StraightLinePath(speed=0.1),
+        CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0),
+    )
     q0, v0 = initial_state(robot, ref, [0.0, 0.0, 0.0, 0.1, 0.1])
     ctrl = SlidingModeController(robot, SmcGains(50.0, 10.0, 0.05))
     meta = {"case": {"label": "lambda=50, k=10", "lambda": [50.0] * 5}, "note": "héllo"}
@@ -159,8 +164,12 @@ def test_other_format_version(tmp_path):
 
 def test_missing_arrays(result, tmp_path):
     """A right header but missing arrays is a ResultFileError (damaged file)."""
-    header = {"format": "smc_mm.SimulationResult", "format_version": FORMAT_VERSION,
-              "coordinate_names": list(result.coordinate_names), "metadata": {}}
+    header = {
+        "format": "smc_mm.SimulationResult",
+        "format_version": FORMAT_VERSION,
+        "coordinate_names": list(result.coordinate_names),
+        "metadata": {},
+    }
     path = _npz_with_header(tmp_path / "partial.npz", header, t=result.t)
     _one_line_error(path)
 
@@ -193,8 +202,11 @@ def test_rebuild_robot_fails_clearly_when_the_urdf_is_gone(tmp_path):
 
 def test_rebuild_robot_without_description(result):
     """Metadata without a robot entry: ResultFileError saying so."""
-    bare = SimulationResult(**{n: getattr(result, n) for n in ARRAYS},
-                            coordinate_names=result.coordinate_names,
-                            arm_index=result.arm_index, metadata={})
+    bare = SimulationResult(
+        **{n: getattr(result, n) for n in ARRAYS},
+        coordinate_names=result.coordinate_names,
+        arm_index=result.arm_index,
+        metadata={},
+    )
     with pytest.raises(ResultFileError, match="holds no robot description"):
         bare.rebuild_robot()

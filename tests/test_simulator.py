@@ -89,8 +89,14 @@ def test_start_off_the_surface_reaches_it_then_decays_at_lambda(robot):
     config = SimulationConfig(duration=0.4, control_rate=2000.0, integrator="rk4")
     ref = _reference(robot, config)
     q0, v0 = initial_state(robot, ref, E0)
-    res = simulate(robot, SlidingModeController(robot, SmcGains(lam, k, 0.05)), ref,
-                   config=config, q0=q0, v0=v0)
+    res = simulate(
+        robot,
+        SlidingModeController(robot, SmcGains(lam, k, 0.05)),
+        ref,
+        config=config,
+        q0=q0,
+        v0=v0,
+    )
     s0 = lam * E0
     np.testing.assert_allclose(res.s[0], s0, atol=1e-12)
     on = np.all(np.abs(res.s) <= 0.01 * lam * np.abs(res.error), axis=1)
@@ -113,8 +119,10 @@ def test_applied_torque_respects_envelope_on_chattering_case():
     # Envelope = max(0, K1 - K2 |qd|) on the arm joints, unlimited on the base.
     speed = np.abs(res.v[:, 3:])
     np.testing.assert_allclose(
-        lim[:, 3:], np.maximum(0.0, np.array([34.67, 6.45]) - np.array([12.21, 2.4]) * speed),
-        rtol=1e-14, atol=1e-12,
+        lim[:, 3:],
+        np.maximum(0.0, np.array([34.67, 6.45]) - np.array([12.21, 2.4]) * speed),
+        rtol=1e-14,
+        atol=1e-12,
     )
     assert np.all(np.isinf(lim[:, :3]))
     assert np.all(np.abs(res.tau_applied) <= lim + 1e-12)
@@ -249,8 +257,14 @@ def test_computed_torque_matches_critically_damped_closed_form(robot):
     ref = _reference(robot, cfg)
     ed0 = np.array([0.1, 0.2, -0.3, 0.5, 0.4])
     q0, v0 = initial_state(robot, ref, E0, ed0)
-    res = simulate(robot, ComputedTorqueController(robot, PDGains.critically_damped(w)), ref,
-                   config=cfg, q0=q0, v0=v0)
+    res = simulate(
+        robot,
+        ComputedTorqueController(robot, PDGains.critically_damped(w)),
+        ref,
+        config=cfg,
+        q0=q0,
+        v0=v0,
+    )
     t = res.t[:, None]
     e_exact = (E0 + (ed0 + w * E0) * t) * np.exp(-w * t)
     ed_exact = (ed0 - w * (ed0 + w * E0) * t) * np.exp(-w * t)

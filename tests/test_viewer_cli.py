@@ -35,12 +35,35 @@ def test_parser_defaults_and_dispatch(result_file):
     """The subcommand parses every option and dispatches to run_replay."""
     args = parse(str(result_file))
     assert (args.speed, args.loop, args.html, args.fps, args.port, args.no_wait) == (
-        1.0, False, None, 30.0, None, False)
+        1.0,
+        False,
+        None,
+        30.0,
+        None,
+        False,
+    )
     assert args.func is run_replay
-    args = parse(str(result_file), "--speed", "2", "--loop", "--html", "x.html", "--fps", "60",
-                 "--port", "7123", "--no-wait")
+    args = parse(
+        str(result_file),
+        "--speed",
+        "2",
+        "--loop",
+        "--html",
+        "x.html",
+        "--fps",
+        "60",
+        "--port",
+        "7123",
+        "--no-wait",
+    )
     assert (args.speed, args.loop, str(args.html), args.fps, args.port, args.no_wait) == (
-        2.0, True, "x.html", 60.0, 7123, True)
+        2.0,
+        True,
+        "x.html",
+        60.0,
+        7123,
+        True,
+    )
 
 
 def test_html_mode_writes_the_file(result_file, tmp_path, capsys):
@@ -145,8 +168,9 @@ def test_live_mode_waits_for_a_browser_then_plays(result_file):
 
     def run() -> None:
         try:
-            outcome["code"] = run_replay(parse(str(result_file), "--port", str(port),
-                                               "--speed", "20"))
+            outcome["code"] = run_replay(
+                parse(str(result_file), "--port", str(port), "--speed", "20")
+            )
         except BaseException as exc:  # pragma: no cover - reported below
             outcome["error"] = exc
 

@@ -72,8 +72,12 @@ def test_paper_robot_visuals_are_its_urdf_primitives():
     shapes = urdf_visual_shapes(packaged_urdf())
     kinds = [(s.link, type(s.geometry).__name__) for s in shapes]
     assert kinds == [
-        ("base_link", "Box"), ("base_link", "Cylinder"), ("wheel_left", "Cylinder"),
-        ("wheel_right", "Cylinder"), ("link_1", "Cylinder"), ("link_2", "Cylinder"),
+        ("base_link", "Box"),
+        ("base_link", "Cylinder"),
+        ("wheel_left", "Cylinder"),
+        ("wheel_right", "Cylinder"),
+        ("link_1", "Cylinder"),
+        ("link_2", "Cylinder"),
         ("ee", "Sphere"),
     ]
     assert shapes[0].rgba == (0.55, 0.57, 0.60, 1.0)
@@ -122,8 +126,9 @@ def test_visuals_are_recorded_under_their_link_nodes():
     vis = recording_visualizer()
     load_robot_visuals(vis, RobotModel())
     robot_node = vis.window.tree["meshcat"]["robot"]
-    assert sorted(robot_node) == sorted(["base_link", "wheel_left", "wheel_right", "link_1",
-                                          "link_2", "ee"])
+    assert sorted(robot_node) == sorted(
+        ["base_link", "wheel_left", "wheel_right", "link_1", "link_2", "ee"]
+    )
     assert robot_node["base_link"]["visual_1"].object is not None
     assert robot_node["link_1"].transform is not None
 
@@ -138,8 +143,9 @@ def test_package_uri_is_found_on_ros_package_path(tmp_path, monkeypatch):
     monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "ws"))
     (shape,) = urdf_visual_shapes(moved)
     assert shape.source == tmp_path / "ws" / "tet_description" / "meshes" / "tet.stl"
-    np.testing.assert_allclose(shape.offset, [[2, 0, 0, 0.1], [0, 3, 0, 0], [0, 0, 4, 0],
-                                              [0, 0, 0, 1]])
+    np.testing.assert_allclose(
+        shape.offset, [[2, 0, 0, 0.1], [0, 3, 0, 0], [0, 0, 4, 0], [0, 0, 0, 1]]
+    )
     assert shape.rgba == (1.0, 0.0, 0.0, 0.5)
     assert shape.geometry.mesh_format == "stl"
 
@@ -162,8 +168,11 @@ def test_plain_mesh_paths_resolve(tmp_path, form):
 
     write_binary_stl(tmp_path / "tet.stl", TETRA)
     urdf = tmp_path / "robot.urdf"
-    name = {"relative": "tet.stl", "absolute": str(tmp_path / "tet.stl"),
-            "file": f"file://{tmp_path / 'tet.stl'}"}[form]
+    name = {
+        "relative": "tet.stl",
+        "absolute": str(tmp_path / "tet.stl"),
+        "file": f"file://{tmp_path / 'tet.stl'}",
+    }[form]
     assert resolve_resource(name, urdf) == tmp_path / "tet.stl"
 
 

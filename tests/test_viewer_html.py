@@ -120,11 +120,14 @@ def test_link_pose_in_the_browser_matches_the_result(replay_page):
     r = synthetic_result()
     page = replay_page
     seek(page, 1.0)
-    pos = page.evaluate(f"() => {NODE.format(repr('robot'))}.children"
-                        ".find(c => c.name === 'link_1').position.toArray()")
+    pos = page.evaluate(
+        f"() => {NODE.format(repr('robot'))}.children"
+        ".find(c => c.name === 'link_1').position.toArray()"
+    )
     x, y, yaw = r.base_pose[100]
-    np.testing.assert_allclose(pos, [x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3],
-                               atol=1e-6)
+    np.testing.assert_allclose(
+        pos, [x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3], atol=1e-6
+    )
 
 
 @pytest.mark.browser
@@ -145,10 +148,24 @@ def test_example_robot_data_meshes_render(tmp_path):
     from smc_mm.result import SimulationResult
 
     r = SimulationResult(
-        t=t, q=q, v=q, z=q, zd=q, z_ref=q, zd_ref=q, zdd_ref=q, tau_cmd=q * 0,
-        tau_applied=q * 0, tau_limit=np.full_like(q, np.inf), s=q * np.nan, ee_pos=ee,
-        ee_ref=ee, base_pose=np.zeros((n, 3)), base_ref=np.zeros((n, 3)),
-        coordinate_names=robot.coordinate_names, arm_index=robot.arm_v_index,
+        t=t,
+        q=q,
+        v=q,
+        z=q,
+        zd=q,
+        z_ref=q,
+        zd_ref=q,
+        zdd_ref=q,
+        tau_cmd=q * 0,
+        tau_applied=q * 0,
+        tau_limit=np.full_like(q, np.inf),
+        s=q * np.nan,
+        ee_pos=ee,
+        ee_ref=ee,
+        base_pose=np.zeros((n, 3)),
+        base_ref=np.zeros((n, 3)),
+        coordinate_names=robot.coordinate_names,
+        arm_index=robot.arm_v_index,
         metadata={"robot": robot.describe()},
     )
     path = tmp_path / "pendulum.html"
@@ -219,11 +236,13 @@ def test_stl_dae_and_obj_meshes_of_example_robot_data_load_in_the_browser(tmp_pa
     example_robot_data_share()
     erd = "package://example-robot-data/robots/"
     urdf = tmp_path / "formats.urdf"
-    urdf.write_text(MESH_FORMATS_URDF.format(
-        stl=erd + "double_pendulum_description/meshes/link1.stl",
-        dae=erd + "ur_description/meshes/ur5/visual/wrist3.dae",
-        obj=erd + "alexander_description/meshes/Foot.obj",
-    ))
+    urdf.write_text(
+        MESH_FORMATS_URDF.format(
+            stl=erd + "double_pendulum_description/meshes/link1.stl",
+            dae=erd + "ur_description/meshes/ur5/visual/wrist3.dae",
+            obj=erd + "alexander_description/meshes/Foot.obj",
+        )
+    )
     vis = recording_visualizer()
     load_robot_visuals(vis, RobotModel(urdf, base="fixed", ee_frame="obj"))
     page_file = tmp_path / "formats.html"

@@ -17,8 +17,7 @@ from smc_mm.errors import ViewerError
 pytest.importorskip("meshcat")
 
 ORANGE = (242, 140, 38)
-LINK1_X = ("() => viewer.scene_tree.find(['meshcat', 'smc_mm', 'robot', 'link_1'])"
-           ".object.position.x")
+LINK1_X = "() => viewer.scene_tree.find(['meshcat', 'smc_mm', 'robot', 'link_1']).object.position.x"
 
 
 def listening_addresses(port: int) -> set[str]:

@@ -18,8 +18,12 @@ def arm_angles(t: np.ndarray) -> np.ndarray:
     return np.column_stack([0.3 + 0.5 * np.sin(w * t), 1.1 + 0.4 * np.cos(w * t)])
 
 
-def synthetic_result(duration: float = 2.0, dt: float = 0.01, robot: RobotModel | None = None,
-                     saturate: tuple[float, float] | None = (0.8, 1.2)) -> SimulationResult:
+def synthetic_result(
+    duration: float = 2.0,
+    dt: float = 0.01,
+    robot: RobotModel | None = None,
+    saturate: tuple[float, float] | None = (0.8, 1.2),
+) -> SimulationResult:
     """A physically consistent run of the paper's robot, without a controller.
 
     The base drives along world x at 0.1 m/s (y = 0, yaw = 0.2 t), the arm angles sweep
@@ -48,14 +52,28 @@ def synthetic_result(duration: float = 2.0, dt: float = 0.01, robot: RobotModel 
     ee = robot.frame_positions(q)
     joint1 = np.column_stack([x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), np.full(n, 0.3)])
     w = 2 * np.pi / 5.0
-    ee_ref = joint1 + np.column_stack([0.6 + 0.15 * np.cos(w * t), 0.15 * np.sin(w * t),
-                                       np.zeros(n)])
+    ee_ref = joint1 + np.column_stack(
+        [0.6 + 0.15 * np.cos(w * t), 0.15 * np.sin(w * t), np.zeros(n)]
+    )
     return SimulationResult(
-        t=t, q=q, v=v, z=z, zd=zd, z_ref=z, zd_ref=zd, zdd_ref=np.zeros_like(z),
-        tau_cmd=tau, tau_applied=np.clip(tau, -limit, limit), tau_limit=limit,
-        s=np.full_like(z, np.nan), ee_pos=ee, ee_ref=ee_ref,
-        base_pose=np.column_stack([x, y, yaw]), base_ref=np.column_stack([x, y, yaw]),
-        coordinate_names=robot.coordinate_names, arm_index=robot.arm_v_index,
+        t=t,
+        q=q,
+        v=v,
+        z=z,
+        zd=zd,
+        z_ref=z,
+        zd_ref=zd,
+        zdd_ref=np.zeros_like(z),
+        tau_cmd=tau,
+        tau_applied=np.clip(tau, -limit, limit),
+        tau_limit=limit,
+        s=np.full_like(z, np.nan),
+        ee_pos=ee,
+        ee_ref=ee_ref,
+        base_pose=np.column_stack([x, y, yaw]),
+        base_ref=np.column_stack([x, y, yaw]),
+        coordinate_names=robot.coordinate_names,
+        arm_index=robot.arm_v_index,
         metadata={"robot": robot.describe(), "scenario": {"name": "synthetic"}},
     )
 
@@ -65,8 +83,12 @@ def planar_link_poses(x: float, y: float, yaw: float, q1: float, q2: float) -> d
     j1 = np.array([x + 0.25 * np.cos(yaw), y + 0.25 * np.sin(yaw), 0.3])
     j2 = j1 + 0.5 * np.array([np.cos(yaw + q1), np.sin(yaw + q1), 0.0])
     ee = j2 + 0.5 * np.array([np.cos(yaw + q1 + q2), np.sin(yaw + q1 + q2), 0.0])
-    return {"base_link": (np.array([x, y, 0.0]), yaw), "link_1": (j1, yaw + q1),
-            "link_2": (j2, yaw + q1 + q2), "ee": (ee, yaw + q1 + q2)}
+    return {
+        "base_link": (np.array([x, y, 0.0]), yaw),
+        "link_1": (j1, yaw + q1),
+        "link_2": (j2, yaw + q1 + q2),
+        "ee": (ee, yaw + q1 + q2),
+    }
 
 
 def unpack(packed: bytes) -> dict:

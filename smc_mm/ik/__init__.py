@@ -6,4 +6,3 @@ from .pinocchio_ik import PinocchioIK
 from .two_link import ELBOWS, TwoLinkIK
 
 __all__ = ["ELBOWS", "PinocchioIK", "TwoLinkIK"]
-

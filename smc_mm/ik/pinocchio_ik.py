@@ -227,6 +227,4 @@ class PinocchioIK:
         return PathSample(zs, zds, zdds)
 
     def __repr__(self) -> str:
-        return (
-            f"PinocchioIK(damping={self.damping!r}, tol={self.tol!r}, max_iter={self.max_iter})"
-        )
+        return f"PinocchioIK(damping={self.damping!r}, tol={self.tol!r}, max_iter={self.max_iter})"

@@ -184,9 +184,7 @@ class TwoLinkIK:
         det = l1 * l2 * np.sin(q[:, 1])
         out = np.empty_like(x)
         out[:, 0] = (l2 * c12 * x[:, 0] + l2 * s12 * x[:, 1]) / det
-        out[:, 1] = (
-            -(l1 * c1 + l2 * c12) * x[:, 0] - (l1 * s1 + l2 * s12) * x[:, 1]
-        ) / det
+        out[:, 1] = (-(l1 * c1 + l2 * c12) * x[:, 0] - (l1 * s1 + l2 * s12) * x[:, 1]) / det
         return out
 
     def __repr__(self) -> str:

@@ -65,8 +65,7 @@ def compose_with_base(local: PathSample, base: PathSample) -> PathSample:
     for name, arr in (("p", bp), ("v", bv), ("a", ba)):
         if arr.shape != (n, 3):
             raise ConfigError(
-                f"base sample {name} must have shape ({n}, 3) (x, y, yaw per time), "
-                f"got {arr.shape}"
+                f"base sample {name} must have shape ({n}, 3) (x, y, yaw per time), got {arr.shape}"
             )
     c, cd, cdd = local
     yaw, wz, az = bp[:, 2], bv[:, 2], ba[:, 2]

@@ -33,18 +33,37 @@ def add_replay_parser(subparsers) -> argparse.ArgumentParser:
         ),
     )
     parser.add_argument("result", type=Path, help="result file written by smc-mm run/paper")
-    parser.add_argument("--speed", type=float, default=1.0,
-                        help="playback speed, simulated seconds per second (default 1)")
+    parser.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="playback speed, simulated seconds per second (default 1)",
+    )
     parser.add_argument("--loop", action="store_true", help="play again and again until Ctrl-C")
-    parser.add_argument("--html", type=Path, default=None, metavar="FILE",
-                        help="write a standalone HTML replay to FILE instead of serving")
-    parser.add_argument("--fps", type=float, default=30.0,
-                        help="frames per second, of the HTML animation or the live display "
-                             "(default 30)")
-    parser.add_argument("--port", type=int, default=None,
-                        help="web port on 127.0.0.1 (default: first free port from 7000)")
-    parser.add_argument("--no-wait", action="store_true",
-                        help="play at once instead of waiting for a browser to connect")
+    parser.add_argument(
+        "--html",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write a standalone HTML replay to FILE instead of serving",
+    )
+    parser.add_argument(
+        "--fps",
+        type=float,
+        default=30.0,
+        help="frames per second, of the HTML animation or the live display (default 30)",
+    )
+    parser.add_argument(
+        "--port",
+        type=int,
+        default=None,
+        help="web port on 127.0.0.1 (default: first free port from 7000)",
+    )
+    parser.add_argument(
+        "--no-wait",
+        action="store_true",
+        help="play at once instead of waiting for a browser to connect",
+    )
     parser.set_defaults(func=run_replay)
     return parser
 
@@ -88,8 +107,11 @@ def run_replay(args: argparse.Namespace) -> int:
             if not args.no_wait:
                 print("waiting for a browser to open it (Ctrl-C to stop) ...", flush=True)
                 server.wait_for_browser()
-            print(f"playing {player.duration:.2f} s at {speed:g}x"
-                  + (" in a loop (Ctrl-C to stop)" if args.loop else ""), flush=True)
+            print(
+                f"playing {player.duration:.2f} s at {speed:g}x"
+                + (" in a loop (Ctrl-C to stop)" if args.loop else ""),
+                flush=True,
+            )
             player.play(speed=speed, loop=args.loop)
         except KeyboardInterrupt:
             print("stopped", flush=True)

@@ -18,8 +18,13 @@ from .backend import require_meshcat
 from .recorder import recording_visualizer
 from .scene import COLORS, ReplayScene, frame_indices
 
-__all__ = ["DEFAULT_FPS", "case_title", "render_html_replay", "write_case_replay",
-           "write_html_replay"]
+__all__ = [
+    "DEFAULT_FPS",
+    "case_title",
+    "render_html_replay",
+    "write_case_replay",
+    "write_html_replay",
+]
 
 DEFAULT_FPS = 30.0
 

@@ -68,7 +68,7 @@ def resolve_resource(filename: str, urdf_path: Path | None = None) -> Path:
         ViewerError: the file does not exist (the message lists where it was looked for).
     """
     if filename.startswith("package://"):
-        package, _, rest = filename[len("package://"):].partition("/")
+        package, _, rest = filename[len("package://") :].partition("/")
         tried = []
         for root in package_roots(package, urdf_path):
             candidate = root / rest

@@ -99,8 +99,8 @@ class MeshcatServer:
             for i, raw in enumerate(lines[:-1]):
                 line = raw.decode("utf-8", "replace").strip()
                 if line.startswith(key):
-                    self._out = b"\n".join(lines[i + 1:])
-                    return line[len(key):]
+                    self._out = b"\n".join(lines[i + 1 :])
+                    return line[len(key) :]
             left = deadline - time.monotonic()
             ready, _, _ = select.select([fd], [], [], max(0.0, min(left, 0.5)))
             chunk = os.read(fd, 4096) if ready else b""
