@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from paths import TurningBase
 
 from smc_mm.errors import ConfigError, UnreachableError
 from smc_mm.reference import JointReference, joint_reference, two_link_geometry
 from smc_mm.robot import RobotModel
-from smc_mm.trajectories import CirclePath, PathSample, StraightLinePath
+from smc_mm.trajectories import CirclePath, StraightLinePath
 
 # The spec's scenario: base along x at 0.1 m/s, circle r = 0.15 m, T = 5 s, centre 0.6 m ahead
 # of joint 1 (at x = 0.25 in the base frame), moving with the base, at the joint height 0.3 m.
@@ -44,17 +45,6 @@ VERTICAL_ARM_URDF = """<?xml version="1.0"?>
   </joint>
 </robot>
 """
-
-
-class TurningBase:
-    """Test-local base path: x = 0.2 t + 0.05 t^2, y = 0.1 sin 2t, yaw = 0.3 sin t (closed form)."""
-
-    def evaluate(self, t) -> PathSample:
-        t = np.asarray(t, dtype=float)
-        p = np.column_stack([0.2 * t + 0.05 * t**2, 0.1 * np.sin(2 * t), 0.3 * np.sin(t)])
-        v = np.column_stack([0.2 + 0.1 * t, 0.2 * np.cos(2 * t), 0.3 * np.cos(t)])
-        a = np.column_stack([np.full_like(t, 0.1), -0.4 * np.sin(2 * t), -0.3 * np.sin(t)])
-        return PathSample(p, v, a)
 
 
 @pytest.fixture(scope="module")

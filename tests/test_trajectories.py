@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from paths import TurningBase
 
 import smc_mm.trajectories as trajectories
 from smc_mm.errors import ConfigError
@@ -21,17 +22,6 @@ def check_derivatives(evaluate, t: np.ndarray, atol: float = 1e-8) -> None:
     s = evaluate(t)
     np.testing.assert_allclose(s.v, central(lambda x: evaluate(x).p, t), atol=atol)
     np.testing.assert_allclose(s.a, central(lambda x: evaluate(x).v, t), atol=atol)
-
-
-class TurningBase:
-    """Test-local base path: x = 0.2 t + 0.05 t^2, y = 0.1 sin 2t, yaw = 0.3 sin t (closed form)."""
-
-    def evaluate(self, t) -> PathSample:
-        t = np.asarray(t, dtype=float)
-        p = np.column_stack([0.2 * t + 0.05 * t**2, 0.1 * np.sin(2 * t), 0.3 * np.sin(t)])
-        v = np.column_stack([0.2 + 0.1 * t, 0.2 * np.cos(2 * t), 0.3 * np.cos(t)])
-        a = np.column_stack([np.full_like(t, 0.1), -0.4 * np.sin(2 * t), -0.3 * np.sin(t)])
-        return PathSample(p, v, a)
 
 
 def test_exports_sorted():
