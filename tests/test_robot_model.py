@@ -246,3 +246,14 @@ def test_variant_is_frozen_and_copies_its_mapping():
     with pytest.raises(dataclasses.FrozenInstanceError):
         variant.mass_scale = 3.0  # type: ignore[misc]
     assert ModelVariant(payload_radius=0.1).is_identity
+
+
+def test_index_map_matches_the_planar_layout():
+    """index_map: planar root q[0:4] / v[0:3], joint_1 q[4] / v[3], joint_2 q[5] / v[4]."""
+    robot = RobotModel()
+    m = robot.index_map()
+    assert m["root_joint"] == (slice(0, 4), slice(0, 3))
+    assert m["joint_1"] == (slice(4, 5), slice(3, 4))
+    assert m["joint_2"] == (slice(5, 6), slice(4, 5))
+    assert robot.actuated_v_index.tolist() == [0, 1, 2, 3, 4]
+    assert robot.arm_v_index.tolist() == [3, 4] and robot.base_v_index.tolist() == [0, 1, 2]

@@ -221,6 +221,26 @@ class RobotModel:
         """First v index of a joint."""
         return self.model.joints[self._joint_id(name)].idx_v
 
+    @property
+    def actuated_v_index(self) -> np.ndarray:
+        """Indices into v driven by actuators (all of them for a holonomic or fixed base)."""
+        return np.arange(self.nv, dtype=np.intp)
+
+    def index_map(self) -> dict[str, tuple[slice, slice]]:
+        """Joint name -> (slice of q, slice of v): Pinocchio's q-index versus v-index layout.
+
+        The planar root takes 4 q entries (x, y, cos, sin) and 3 v entries (vx, vy, wz);
+        revolute joints 1 and 1, continuous joints 2 (cos, sin) and 1.
+        """
+        out = {}
+        for jid in range(1, self.model.njoints):
+            j = self.model.joints[jid]
+            out[self.model.names[jid]] = (
+                slice(j.idx_q, j.idx_q + j.nq),
+                slice(j.idx_v, j.idx_v + j.nv),
+            )
+        return out
+
     def _joint_id(self, name: str) -> int:
         if not self.model.existJointName(name):
             raise ConfigError(f"unknown joint {name!r}; joints: {', '.join(self.model.names[1:])}")
