@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from smc_mm.paper import paper_scenario_path
-from smc_mm.runner import make_controller, prepare, scenario_cases
+from smc_mm.runner import make_controller, prepare
 from smc_mm.scenario import load_scenario
 from smc_mm.simulator import simulate
 
@@ -77,7 +77,7 @@ def main() -> None:
     args = parser.parse_args()
 
     scenario = load_scenario(paper_scenario_path())
-    case = scenario_cases(scenario)[args.case]
+    case = scenario.case_list()[args.case]
     prepared = prepare(scenario)
     steps = scenario.simulation.n_steps + 1
     sim_time = scenario.simulation.duration

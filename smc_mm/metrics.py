@@ -92,7 +92,6 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
     applied = result.tau_applied[:, arm]
     commanded = result.tau_cmd[:, arm]
     limit = result.tau_limit[:, arm]
-    stall = limit[0] if len(limit) else np.array([])
     stall_meta = result.metadata.get("actuators", {})
     norm = np.empty(len(arm))
     for j, name in enumerate(names):
@@ -101,7 +100,6 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
             peak = float(np.max(np.abs(applied[:, j]))) if len(applied) else 0.0
             k1 = peak if peak > 0 else 1.0
         norm[j] = k1
-    del stall
 
     chat = _total_variation_rate(applied, t) / norm
     chat_steady = _total_variation_rate(applied[window], t[window]) / norm

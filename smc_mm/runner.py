@@ -86,19 +86,10 @@ def run_case(
     )
 
 
-def scenario_cases(scenario: Scenario) -> tuple[CaseSpec, ...]:
-    """The scenario's sweep, or its single controller as one case."""
-    if scenario.cases:
-        return scenario.cases
-    from .scenario import _default_label
-
-    return (CaseSpec(_default_label(scenario.controller), scenario.controller),)
-
-
 def run_cases(scenario: Scenario, progress=None) -> list[tuple[CaseSpec, SimulationResult]]:
     """Simulate every case; controllers are all built (and validated) before the first run."""
     p = prepare(scenario)
-    cases = scenario_cases(scenario)
+    cases = scenario.case_list()
     for case in cases:
         make_controller(case.controller, p.nominal)
     out = []

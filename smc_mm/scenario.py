@@ -90,6 +90,12 @@ class Scenario:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
         return {"name": self.name, "source": self.source, **_jsonable(self.raw)}
 
+    def case_list(self) -> tuple[CaseSpec, ...]:
+        """The scenario's ``[[cases]]``, or its single controller as one case."""
+        if self.cases:
+            return self.cases
+        return (CaseSpec(_default_label(self.controller), self.controller),)
+
     def with_controller(self, controller: ControllerSpec) -> Scenario:
         """The same scenario with another controller (and no sweep)."""
         return dataclasses.replace(self, controller=controller, cases=())
@@ -137,16 +143,9 @@ class _Table:
         value = self.data[name]
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
-        if (
-            kind is not None
-            and not isinstance(value, kind)
-            or isinstance(value, bool)
-            and kind
-            in (
-                float,
-                int,
-            )
-        ):
+        wrong_type = kind is not None and not isinstance(value, kind)
+        bool_for_number = isinstance(value, bool) and kind in (float, int)  # bool is an int
+        if wrong_type or bool_for_number:
             kinds = kind if isinstance(kind, tuple) else (kind,)
             want = " or ".join(
                 _KIND_NAMES.get(k, k.__name__) for k in kinds if not (k is int and float in kinds)

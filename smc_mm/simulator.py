@@ -193,7 +193,7 @@ def simulate(
         TAU[k] = tau
         if k == last:
             break
-        if fast:
+        if fast:  # PlantStepper.step's semi-implicit Euler, inlined for one substep
             tau = applied(tau, v)
             a = aba(model, data, q, v, tau)
             a *= h

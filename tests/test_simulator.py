@@ -221,7 +221,7 @@ def test_non_finite_state_names_its_first_sample(robot):
 
 # -- (e) model error --------------------------------------------------------------------------
 def _ee_rms(sc):
-    res = runner.run_case(sc, runner.scenario_cases(sc)[0])
+    res = runner.run_case(sc, sc.case_list()[0])
     return compute_metrics(res, 1.0).ee_rms_error_m, res
 
 
