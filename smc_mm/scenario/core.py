@@ -1,0 +1,149 @@
+"""Scenarios: everything one run needs, as a TOML file a user can edit.
+
+A scenario names the robot (URDF, base kind, end-effector frame), the base and end-effector
+paths, the inverse kinematics, the controller and its gains, the actuator limits, the initial
+offset from the reference, the timing, the plant and nominal model variants, and the
+metrics window.  Optional ``[[cases]]`` tables run the same scenario with other controller gains
+(the paper's four cases are such a list).  Unknown keys are errors naming the key's path.
+See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
+
+Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
+:mod:`.controller`, :mod:`.plant`, :mod:`.simulation`), all built on :class:`.table.Table`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..actuators import TorqueSpeedLimit
+from ..errors import ScenarioFileError
+from ..robot import ModelVariant
+from ..simulator import SimulationConfig
+from ..trajectories import CirclePath, StraightLinePath
+from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
+from .paths import read_base_path, read_ee_path
+from .plant import read_actuators, read_initial, read_variant
+from .robot import read_ik, read_robot
+from .simulation import read_metrics, read_simulation
+from .table import Table, jsonable
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["Scenario", "load_scenario", "scenario_from_dict"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete, validated run description (see the module docs and ``paper.toml``)."""
+
+    name: str
+    description: str
+    urdf: Path
+    base: str
+    ee_frame: str
+    base_path: StraightLinePath | None
+    ee_path: CirclePath
+    ik: str
+    elbow: str
+    controller: ControllerSpec
+    actuators: Mapping[str, TorqueSpeedLimit]
+    initial_offset: Mapping[str, float]
+    initial_rate_offset: Mapping[str, float]
+    simulation: SimulationConfig
+    plant: ModelVariant
+    nominal: ModelVariant
+    transient: float
+    cases: tuple[CaseSpec, ...] = ()
+    source: str = "<dict>"
+    raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
+
+    def describe(self) -> dict:
+        """Plain data of the scenario as it was read (for metrics.json and result files)."""
+        return {"name": self.name, "source": self.source, **jsonable(self.raw)}
+
+    def case_list(self) -> tuple[CaseSpec, ...]:
+        """The scenario's ``[[cases]]``, or its single controller as one case."""
+        if self.cases:
+            return self.cases
+        return (CaseSpec(default_label(self.controller), self.controller),)
+
+    def with_controller(self, controller: ControllerSpec) -> Scenario:
+        """The same scenario with another controller (and no sweep)."""
+        return dataclasses.replace(self, controller=controller, cases=())
+
+
+def scenario_from_dict(
+    data: Mapping, base_dir: Path | None = None, source: str = "<dict>"
+) -> Scenario:
+    """Validate a parsed scenario table (see ``paper.toml`` for the keys).
+
+    Raises:
+        ConfigError: unknown or missing key (with its path), or an invalid value.
+    """
+    top = Table(data, "", source)
+    name = top.get("name", str, Path(source).stem)
+    description = top.get("description", str, "")
+    urdf, base, ee_frame = read_robot(top.sub("robot"), base_dir)
+    base_path = read_base_path(top.sub("base_path"), base)
+    ee_path = read_ee_path(top.sub("ee_path", required=True), base)
+    ik, elbow = read_ik(top.sub("ik"))
+    ct = top.sub("controller")
+    controller = read_controller(ct, None)
+    ct.finish()
+    actuators = read_actuators(top.sub("actuators"))
+    initial_offset, initial_rate = read_initial(top.sub("initial"))
+    simulation = read_simulation(top.sub("simulation"))
+    plant = read_variant(top.sub("plant"))
+    nominal = read_variant(top.sub("nominal"))
+    transient = read_metrics(top.sub("metrics"), simulation)
+    cases = read_cases(top, controller)
+    top.finish()
+    return Scenario(
+        name=name,
+        description=description,
+        urdf=urdf,
+        base=base,
+        ee_frame=ee_frame,
+        base_path=base_path,
+        ee_path=ee_path,
+        ik=ik,
+        elbow=elbow,
+        controller=controller,
+        actuators=actuators,
+        initial_offset=initial_offset,
+        initial_rate_offset=initial_rate,
+        simulation=simulation,
+        plant=plant,
+        nominal=nominal,
+        transient=transient,
+        cases=cases,
+        source=source,
+        raw=data,
+    )
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Raises:
+        ScenarioFileError: missing file or malformed TOML (names the file, line and column).
+        ConfigError: unknown or missing key, invalid value.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioFileError(f"scenario file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioFileError(f"{path}: malformed TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioFileError(f"cannot read scenario file {path}: {exc}") from None
+    return scenario_from_dict(data, base_dir=path.parent, source=str(path))
