@@ -26,6 +26,7 @@ from .controllers import (
 )
 from .errors import (
     ConfigError,
+    ExecutorError,
     FrameError,
     ResultFileError,
     ScenarioFileError,
@@ -54,6 +55,7 @@ __all__ = [
     "ComputedTorqueController",
     "ConfigError",
     "Controller",
+    "ExecutorError",
     "FrameError",
     "JointReference",
     "ModelVariant",

@@ -5,6 +5,8 @@ Commands::
     smc-mm paper --out DIR            the paper's four gain cases on the packaged scenario
     smc-mm run SCENARIO.toml --out DIR    any scenario file (one case, or its [[cases]])
     smc-mm replay RESULT [--html FILE]    live meshcat replay, or a standalone HTML file
+    smc-mm sweep SCENARIO.toml --out DIR  a [sweep] of gains / plant errors (resumable)
+    smc-mm payload SCENARIO.toml --out DIR    largest payload per gain case
 
 Errors are one line on stderr (``error: ...``) with exit code 1; bad usage exits 2.
 """
@@ -61,6 +63,9 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_options(r)
     r.set_defaults(func=_cmd_run)
     add_replay_parser(sub)
+    from .sweep.cli import add_sweep_parsers
+
+    add_sweep_parsers(sub)
     return parser
 
 

@@ -47,3 +47,7 @@ class ResultFileError(SmcMmError, OSError):
 
 class ViewerError(SmcMmError, RuntimeError):
     """The meshcat viewer could not be started or fed (port busy, meshcat missing, ...)."""
+
+
+class ExecutorError(SmcMmError, ConnectionError):
+    """A sweep executor cannot start or lost its workers (Dask scheduler away, pool broken)."""

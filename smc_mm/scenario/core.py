@@ -27,9 +27,11 @@ from ..simulator import SimulationConfig
 from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .paths import read_base_path, read_ee_path
+from .payload import PayloadSpec, read_payload
 from .plant import read_actuators, read_initial, read_variant
 from .robot import read_ik, read_robot
 from .simulation import read_metrics, read_simulation
+from .sweep import SweepSpec, read_sweep
 from .table import Table, jsonable
 
 if sys.version_info >= (3, 11):
@@ -62,6 +64,9 @@ class Scenario:
     nominal: ModelVariant
     transient: float
     cases: tuple[CaseSpec, ...] = ()
+    sweep: SweepSpec | None = None
+    payload: PayloadSpec | None = None
+    base_dir: Path | None = None
     source: str = "<dict>"
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
 
@@ -77,7 +82,7 @@ class Scenario:
 
     def with_controller(self, controller: ControllerSpec) -> Scenario:
         """The same scenario with another controller (and no sweep)."""
-        return dataclasses.replace(self, controller=controller, cases=())
+        return dataclasses.replace(self, controller=controller, cases=(), sweep=None)
 
 
 def scenario_from_dict(
@@ -105,6 +110,8 @@ def scenario_from_dict(
     nominal = read_variant(top.sub("nominal"))
     transient = read_metrics(top.sub("metrics"), simulation)
     cases = read_cases(top, controller)
+    sweep = read_sweep(top.sub("sweep"))
+    payload = read_payload(top.sub("payload"))
     top.finish()
     return Scenario(
         name=name,
@@ -125,6 +132,9 @@ def scenario_from_dict(
         nominal=nominal,
         transient=transient,
         cases=cases,
+        sweep=sweep,
+        payload=payload,
+        base_dir=base_dir,
         source=source,
         raw=data,
     )

@@ -1,0 +1,80 @@
+r"""Scenario section ``[payload]``: the question ``smc-mm payload`` answers.
+
+The largest payload mass [kg] at the end effector for which, on the scenario's path,
+
+- the end-effector RMS error (after ``[metrics] transient``) stays at most ``max_ee_rms``, and
+- the commanded torque of every arm joint stays within its envelope,
+  :math:`|\tau^{cmd}_{i,k}| \le \bar\tau_i(\dot q_{i,k})` for all
+  :math:`t_k \ge` ``startup``.
+
+It is found per gain case by a batched bisection in ``[0, max_mass]``: each round simulates
+``candidates`` masses spread inside the bracket, which narrows it ``candidates + 1`` times,
+until the bracket is at most ``tolerance`` wide.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import ConfigError
+from .table import Table
+
+__all__ = ["PayloadSpec", "read_payload"]
+
+
+@dataclass(frozen=True)
+class PayloadSpec:
+    """A validated ``[payload]`` section (see the module docs).
+
+    Attributes:
+        max_ee_rms: Largest admissible end-effector RMS error [m], > 0.
+        startup: Start-up window [s] in which the torque may leave the envelope, >= 0.
+        max_mass: Upper end of the search [kg], > 0.
+        tolerance: Width of the final bracket [kg], > 0.
+        candidates: Masses simulated per bisection round (one batch), >= 1.
+    """
+
+    max_ee_rms: float = 5e-3
+    startup: float = 0.5
+    max_mass: float = 10.0
+    tolerance: float = 0.01
+    candidates: int = 8
+
+    def __post_init__(self) -> None:
+        checks = (
+            ("max_ee_rms", self.max_ee_rms > 0, "> 0 m"),
+            ("startup", self.startup >= 0, ">= 0 s"),
+            ("max_mass", self.max_mass > 0, "> 0 kg"),
+            ("tolerance", self.tolerance > 0, "> 0 kg"),
+        )
+        for name, ok, want in checks:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and ok):
+                raise ConfigError(f"payload.{name} must be finite and {want}, got {value!r}")
+        if not (isinstance(self.candidates, int) and self.candidates >= 1):
+            raise ConfigError(
+                f"payload.candidates must be an integer >= 1, got {self.candidates!r}"
+            )
+
+
+def read_payload(tab: Table) -> PayloadSpec | None:
+    """The ``[payload]`` section (``None`` when absent)."""
+    if not tab.data:
+        tab.finish()
+        return None
+    d = PayloadSpec()
+    try:
+        spec = PayloadSpec(
+            max_ee_rms=tab.get("max_ee_rms", float, d.max_ee_rms),
+            startup=tab.get("startup", float, d.startup),
+            max_mass=tab.get("max_mass", float, d.max_mass),
+            tolerance=tab.get("tolerance", float, d.tolerance),
+            candidates=tab.get("candidates", int, d.candidates),
+        )
+    except ConfigError as exc:
+        if str(exc).startswith(tab.source):
+            raise
+        raise ConfigError(f"{tab.source}: {exc}") from None
+    tab.finish()
+    return spec

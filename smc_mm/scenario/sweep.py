@@ -1,0 +1,287 @@
+r"""Scenario section ``[sweep]``: grids and random draws over controller and plant parameters.
+
+A sweep runs the scenario once per *case*.  Each key of ``[sweep]`` other than the options
+below names a parameter and says how it varies:
+
+- a list ``k = [10, 50, 100]`` (numbers, or strings for ``switching``);
+- ``lambda = { linspace = [a, b, n] }``: ``n`` evenly spaced values from ``a`` to ``b``;
+- ``lambda = { logspace = [a, b, n] }``: ``n`` values from ``a`` to ``b`` evenly spaced in
+  :math:`\log_{10}` (the endpoints are the values themselves, not exponents);
+- a random draw, one value per Monte Carlo sample: ``{ uniform = [a, b] }``,
+  ``{ normal = [mu, sigma] }``, ``{ loguniform = [a, b] }`` (:math:`\exp U(\ln a, \ln b)`).
+
+Options: ``samples`` (Monte Carlo draws per grid point, default 1), ``seed`` (of the draws),
+``chunk`` (cases per result chunk, default 32), ``keep`` (cases whose full time series are
+kept: ``"best"``, ``"worst"`` by end-effector RMS, or case ids; default best and worst).
+
+The cases are the product grid x draws, in a fixed order: the grid axes in the order they
+appear (the last varies fastest), then the sample index.  Case :math:`i` is grid point
+:math:`g = \lfloor i / S \rfloor` and sample :math:`s = i \bmod S`, where :math:`S` is
+``samples``; draw axis :math:`a` takes value :math:`x_{a}[s]` from the generator
+``numpy.random.default_rng([seed, a])``, so case :math:`i`'s parameters depend only on the
+spec and :math:`i` (every grid point sees the same draws: common random numbers).
+
+Parameter names (dotted; TOML dotted keys such as ``plant.mass_scale = [...]`` work too):
+``lambda``, ``k``, ``boundary``, ``switching`` (law ``smc``); ``kp``, ``kd`` (law
+``computed_torque``); ``plant.<p>`` and ``nominal.<p>`` for ``p`` in ``mass_scale``,
+``payload_mass``, ``payload_radius``, ``joint_mass_scale.<joint>``; ``initial.offset.<coordinate>``
+and ``initial.rate_offset.<coordinate>`` (added to the scenario's offsets).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from .table import Table
+
+__all__ = [
+    "DISTRIBUTIONS",
+    "GRIDS",
+    "PARAMETERS",
+    "Draw",
+    "GridAxis",
+    "SweepSpec",
+    "read_sweep",
+]
+
+GRIDS = ("linspace", "logspace")
+DISTRIBUTIONS = ("loguniform", "normal", "uniform")
+OPTIONS = ("chunk", "keep", "samples", "seed")
+
+#: Fixed parameter names; the patterns below add per-joint and per-coordinate ones.
+PARAMETERS = (
+    "boundary",
+    "k",
+    "kd",
+    "kp",
+    "lambda",
+    "nominal.mass_scale",
+    "nominal.payload_mass",
+    "nominal.payload_radius",
+    "plant.mass_scale",
+    "plant.payload_mass",
+    "plant.payload_radius",
+    "switching",
+)
+PATTERNS = (
+    "plant.joint_mass_scale.<joint>",
+    "nominal.joint_mass_scale.<joint>",
+    "initial.offset.<coordinate>",
+    "initial.rate_offset.<coordinate>",
+)
+_PATTERN_RE = re.compile(
+    r"^((plant|nominal)\.joint_mass_scale|initial\.(offset|rate_offset))\.[^.]+$"
+)
+
+
+def valid_names() -> str:
+    """The parameter names a sweep accepts, for error messages."""
+    return ", ".join((*PARAMETERS, *PATTERNS))
+
+
+def is_parameter(name: str) -> bool:
+    """True when ``name`` is a parameter a sweep may vary."""
+    return name in PARAMETERS or bool(_PATTERN_RE.match(name))
+
+
+@dataclass(frozen=True)
+class GridAxis:
+    """One grid axis: a parameter and its values (``kind``: list, linspace or logspace)."""
+
+    name: str
+    values: tuple
+    kind: str = "list"
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One random axis: ``dist`` in :data:`DISTRIBUTIONS` with its two parameters."""
+
+    name: str
+    dist: str
+    a: float
+    b: float
+
+    def sample(self, seed: int, axis: int, n: int) -> np.ndarray:
+        """The ``n`` draws of this axis (generator ``default_rng([seed, axis])``)."""
+        rng = np.random.default_rng([seed, axis])
+        if self.dist == "uniform":
+            return rng.uniform(self.a, self.b, n)
+        if self.dist == "normal":
+            return rng.normal(self.a, self.b, n)
+        return np.exp(rng.uniform(math.log(self.a), math.log(self.b), n))
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated ``[sweep]`` section (see the module docs).
+
+    Attributes:
+        grid: Grid axes, in file order (the last varies fastest).
+        draws: Random axes; each gives ``samples`` values.
+        samples: Monte Carlo samples per grid point (1 when there are no draws).
+        seed: Seed of the draws, or ``None`` when the file gives none.
+        chunk: Cases per result chunk (chunk c holds cases [c B, (c + 1) B)).
+        keep: Cases whose time series are kept: ``"best"``, ``"worst"`` or case ids.
+    """
+
+    grid: tuple[GridAxis, ...] = ()
+    draws: tuple[Draw, ...] = ()
+    samples: int = 1
+    seed: int | None = None
+    chunk: int = 32
+    keep: tuple[str, ...] = ("best", "worst")
+
+    @property
+    def grid_shape(self) -> tuple[int, ...]:
+        """Number of values of each grid axis."""
+        return tuple(len(a.values) for a in self.grid)
+
+    @property
+    def n_grid(self) -> int:
+        """Number of grid points (1 without grid axes)."""
+        return math.prod(self.grid_shape)
+
+    @property
+    def n_cases(self) -> int:
+        """Number of cases: grid points times samples."""
+        return self.n_grid * self.samples
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Swept parameter names: grid axes, then draws."""
+        return tuple(a.name for a in self.grid) + tuple(d.name for d in self.draws)
+
+
+def _flatten(data: dict, prefix: str = "") -> dict:
+    """``{"plant": {"mass_scale": x}}`` -> ``{"plant.mass_scale": x}`` (spec tables stay)."""
+    out = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        is_spec = isinstance(value, dict) and set(value) & {*GRIDS, *DISTRIBUTIONS}
+        if isinstance(value, dict) and not is_spec:
+            out.update(_flatten(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
+def _number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _read_axis(where: str, name: str, value) -> GridAxis | Draw:
+    if isinstance(value, list):
+        if not value:
+            raise ConfigError(f"{where}: sweep.{name} is an empty grid; give at least one value")
+        strings = name == "switching"
+        ok = all(isinstance(x, str) for x in value) if strings else all(map(_number, value))
+        if not ok:
+            want = "strings" if strings else "finite numbers"
+            raise ConfigError(f"{where}: sweep.{name} must be a list of {want}, got {value!r}")
+        return GridAxis(name, tuple(value if strings else map(float, value)))
+    if not isinstance(value, dict) or len(value) != 1:
+        raise ConfigError(
+            f"{where}: sweep.{name} must be a list, {{ linspace = [a, b, n] }}, "
+            f"{{ logspace = [a, b, n] }} or one of {{ {' | '.join(DISTRIBUTIONS)} = [a, b] }}; "
+            f"got {value!r}"
+        )
+    ((kind, args),) = value.items()
+    if kind in GRIDS:
+        if not (isinstance(args, list) and len(args) == 3 and all(map(_number, args))):
+            raise ConfigError(f"{where}: sweep.{name}.{kind} must be [a, b, n], got {args!r}")
+        a, b, n = args
+        if isinstance(n, float) and not n.is_integer() or n < 0:
+            raise ConfigError(f"{where}: sweep.{name}.{kind} n must be an integer >= 1, got {n!r}")
+        if int(n) == 0:
+            raise ConfigError(f"{where}: sweep.{name} is an empty grid ({kind} with n = 0)")
+        if kind == "logspace":
+            if not (a > 0 and b > 0):
+                raise ConfigError(
+                    f"{where}: sweep.{name}.logspace needs a, b > 0 (values, not exponents), "
+                    f"got {args!r}"
+                )
+            values = np.logspace(math.log10(a), math.log10(b), int(n))
+            values[0], values[-1] = a, b  # the endpoints exactly, not 10**log10(a)
+        else:
+            values = np.linspace(a, b, int(n))
+        return GridAxis(name, tuple(float(x) for x in values), kind)
+    if kind in DISTRIBUTIONS:
+        if not (isinstance(args, list) and len(args) == 2 and all(map(_number, args))):
+            raise ConfigError(f"{where}: sweep.{name}.{kind} must be [a, b], got {args!r}")
+        a, b = map(float, args)
+        if kind == "uniform" and not a < b:
+            raise ConfigError(f"{where}: sweep.{name}.uniform needs a < b, got {args!r}")
+        if kind == "loguniform" and not 0 < a < b:
+            raise ConfigError(f"{where}: sweep.{name}.loguniform needs 0 < a < b, got {args!r}")
+        if kind == "normal" and not b >= 0:
+            raise ConfigError(f"{where}: sweep.{name}.normal needs sigma >= 0, got {args!r}")
+        return Draw(name, kind, a, b)
+    raise ConfigError(
+        f"{where}: sweep.{name} has unknown kind {kind!r}; valid: list, "
+        f"{', '.join(GRIDS)}, {', '.join(DISTRIBUTIONS)}"
+    )
+
+
+def read_sweep(tab: Table, extra_names: tuple[str, ...] = ()) -> SweepSpec | None:
+    """The ``[sweep]`` section (``None`` when the scenario has none).
+
+    Args:
+        tab: The section.
+        extra_names: Further dotted parameter prefixes accepted (e.g. ``"disturbance."``).
+
+    Raises:
+        ConfigError: an unknown parameter (the message lists the valid ones), an empty grid,
+            a malformed range or draw, or a bad option.
+    """
+    if not tab.data:
+        tab.finish()
+        return None
+    where = tab.source
+    samples = tab.get("samples", int, 1)
+    seed = tab.get("seed", int, None)
+    chunk = tab.get("chunk", int, 32)
+    keep = tab.get("keep", list, ["best", "worst"])
+    if samples < 1:
+        raise ConfigError(f"{where}: sweep.samples must be an integer >= 1, got {samples!r}")
+    if chunk < 1:
+        raise ConfigError(f"{where}: sweep.chunk must be an integer >= 1, got {chunk!r}")
+    if seed is not None and seed < 0:
+        raise ConfigError(f"{where}: sweep.seed must be an integer >= 0, got {seed!r}")
+    if not all(isinstance(x, (str, int)) and not isinstance(x, bool) for x in keep):
+        raise ConfigError(
+            f"{where}: sweep.keep must list 'best', 'worst' or case ids, got {keep!r}"
+        )
+    params = _flatten({k: v for k, v in tab.data.items() if k not in OPTIONS})
+    tab.seen.update(tab.data)
+    grid, draws = [], []
+    for name, value in params.items():
+        if not (is_parameter(name) or name.startswith(extra_names or ("\0",))):
+            raise ConfigError(
+                f"{where}: sweep.{name} is not a parameter a sweep can vary; valid: "
+                f"{valid_names()}"
+                + (f", {', '.join(p + '*' for p in extra_names)}" if extra_names else "")
+            )
+        axis = _read_axis(where, name, value)
+        (grid if isinstance(axis, GridAxis) else draws).append(axis)
+    if not grid and not draws:
+        raise ConfigError(f"{where}: [sweep] names no parameter; valid: {valid_names()}")
+    if samples > 1 and not draws:
+        raise ConfigError(
+            f"{where}: sweep.samples = {samples} but no parameter is a random draw "
+            f"({', '.join(DISTRIBUTIONS)})"
+        )
+    tab.finish()
+    return SweepSpec(
+        grid=tuple(grid),
+        draws=tuple(draws),
+        samples=samples,
+        seed=seed,
+        chunk=chunk,
+        keep=tuple(str(x) for x in keep),
+    )

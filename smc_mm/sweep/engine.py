@@ -1,0 +1,178 @@
+"""Running cases of a sweep: a chunk of cases -> one flat record per case.
+
+A record holds the case's index and id, its swept parameters, its status (``ok``,
+``diverged`` with the time, or ``invalid`` when a drawn value is out of range, with the
+message) and every metric of :func:`~smc_mm.metrics.compute_metrics`, flattened per
+coordinate name (``chattering_index.joint_1``).  Records are plain JSON data: a float
+written by :mod:`json` reads back bit for bit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import ConfigError, SimulationDivergedError
+from ..metrics import TrackingMetrics, compute_metrics
+from ..runner import Prepared, prepare
+from ..scenario import Scenario, scenario_from_dict
+from .batch_api import simulate_batch
+from .cases import SweepCase, batch_case, check_parameters, chunk_cases, sweep_cases
+
+__all__ = [
+    "PER_COORDINATE",
+    "SweepContext",
+    "context_for",
+    "flatten_metrics",
+    "metric_columns",
+    "run_chunk",
+    "run_full",
+]
+
+#: TrackingMetrics lists given per tracked coordinate; the other lists are per arm joint.
+PER_COORDINATE = ("joint_rms_error", "joint_max_error")
+_NAMES = ("joint_names", "coordinate_names")
+
+
+@dataclass
+class SweepContext:
+    """What every chunk of one sweep shares in a process: the scenario and its models."""
+
+    scenario: Scenario
+    seed: int | None
+    prepared: Prepared = field(init=False)
+    models: dict = field(init=False, default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.prepared = prepare(self.scenario)
+        plant = self.prepared.plant
+        joints = [str(n) for n in plant.model.names[1:]]
+        check_parameters(self.scenario, self.scenario.sweep, plant.coordinate_names, joints)
+
+    @property
+    def coordinates(self) -> list[str]:
+        """Tracked coordinate names."""
+        return list(self.prepared.plant.coordinate_names)
+
+    @property
+    def joints(self) -> list[str]:
+        """Arm joint names (those the per-joint metrics use)."""
+        names = self.coordinates
+        return [names[i] for i in self.prepared.plant.arm_v_index]
+
+    def run(self, cases: list[SweepCase]) -> list:
+        """Simulate the cases as one batch; per case a result, a divergence or a ConfigError."""
+        batch, slots, out = [], [], [None] * len(cases)
+        for j, case in enumerate(cases):
+            try:
+                batch.append(batch_case(self.scenario, case, self.coordinates))
+                slots.append(j)
+            except ConfigError as exc:
+                out[j] = exc
+        p = self.prepared
+        sim = self.scenario.simulation
+        results = simulate_batch(p.plant, p.reference, p.actuators, sim, batch, models=self.models)
+        for j, res in zip(slots, results):
+            out[j] = res
+        return out
+
+
+_CONTEXTS: dict[str, SweepContext] = {}
+
+
+def context_for(payload: dict) -> SweepContext:
+    """The process's context of a sweep (built once per process and spec hash).
+
+    ``payload`` is plain data that crosses process and machine boundaries: the scenario's
+    parsed table (``raw``), its ``base_dir`` and ``source``, the ``seed`` and the ``hash``.
+    """
+    key = payload["hash"]
+    if key not in _CONTEXTS:
+        base = payload.get("base_dir")
+        scenario = scenario_from_dict(
+            payload["raw"], Path(base) if base else None, payload["source"]
+        )
+        _CONTEXTS.clear()  # one sweep at a time per process
+        _CONTEXTS[key] = SweepContext(scenario, payload["seed"])
+    return _CONTEXTS[key]
+
+
+def metric_columns(coordinates, joints) -> list[str]:
+    """Column names of the flattened metrics, in TrackingMetrics field order."""
+    cols = []
+    for f in dataclasses.fields(TrackingMetrics):
+        if f.name in _NAMES:
+            continue
+        if "list" in str(f.type):
+            names = coordinates if f.name in PER_COORDINATE else joints
+            cols += [f"{f.name}.{n}" for n in names]
+        else:
+            cols.append(f.name)
+    return cols
+
+
+def flatten_metrics(metrics: dict) -> dict:
+    """``compute_metrics(...).to_dict()`` with every list spread over its coordinate names."""
+    flat = {}
+    for key, value in metrics.items():
+        if key in _NAMES:
+            continue
+        if isinstance(value, list):
+            names = metrics["coordinate_names" if key in PER_COORDINATE else "joint_names"]
+            if len(names) != len(value):
+                names = [str(i) for i in range(len(value))]
+            flat.update({f"{key}.{n}": float(x) for n, x in zip(names, value)})
+        else:
+            flat[key] = value
+    return flat
+
+
+def _diverged_at(exc: Exception) -> float:
+    t = getattr(exc, "time", None)
+    if t is None:
+        m = re.search(r"t = ([-+0-9.eE]+) s", str(exc))
+        t = float(m.group(1)) if m else float("nan")
+    return float(t)
+
+
+def record(ctx: SweepContext, case: SweepCase, outcome) -> dict:
+    """The flat record of one case's outcome."""
+    rec = {"case": case.index, "case_id": case.id, **case.params}
+    if isinstance(outcome, SimulationDivergedError):
+        rec.update(status="diverged", diverged_at_s=_diverged_at(outcome), message=str(outcome))
+    elif isinstance(outcome, Exception):
+        rec.update(status="invalid", diverged_at_s=float("nan"), message=str(outcome))
+    else:
+        rec.update(status="ok", diverged_at_s=float("nan"), message="")
+        metrics = compute_metrics(outcome, ctx.scenario.transient).to_dict()
+        rec.update(flatten_metrics(metrics))
+    return rec
+
+
+def run_chunk(payload: dict, chunk: int) -> tuple[int, list[dict], float]:
+    """Run chunk ``chunk`` of a sweep; returns (chunk, records, compute seconds).
+
+    A plain function of plain data, so it runs the same in this process, in a worker
+    process and on a Dask worker.
+    """
+    start = time.perf_counter()
+    ctx = context_for(payload)
+    cases = chunk_cases(ctx.scenario.sweep, ctx.seed, chunk)
+    outcomes = ctx.run(cases)
+    records = [record(ctx, c, o) for c, o in zip(cases, outcomes)]
+    return chunk, records, time.perf_counter() - start
+
+
+def run_full(ctx: SweepContext, indices) -> list[tuple[SweepCase, object]]:
+    """Re-run cases alone (one batch each) and return their full outcomes with metadata."""
+    out = []
+    for case in sweep_cases(ctx.scenario.sweep, ctx.seed, indices):
+        (outcome,) = ctx.run([case])
+        if not isinstance(outcome, Exception):
+            outcome.metadata["scenario"] = ctx.scenario.describe()
+            outcome.metadata["case"] = {"label": case.id, "index": case.index, **case.params}
+        out.append((case, outcome))
+    return out

@@ -1,0 +1,136 @@
+"""Where the chunks of a sweep run: in this process, in local workers, or on Dask.
+
+Every executor runs :func:`~smc_mm.sweep.engine.run_chunk` (a plain function of plain
+data) once per chunk and hands each finished chunk to ``done(chunk, records, seconds)``
+in this process, which writes it.  Which worker runs which chunk does not change any
+record: the chunks are fixed by case index.
+
+- :class:`Embedded`: chunk after chunk, here;
+- :class:`LocalWorkers`: ``--workers N`` processes (``spawn``), each building its models once;
+- :class:`DaskExecutor`: ``--dask tcp://host:8786`` (a running scheduler) or ``--dask local``
+  (a LocalCluster of two single-threaded worker processes); one task per chunk.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+
+from ..errors import ConfigError, ExecutorError
+from .engine import run_chunk
+
+__all__ = ["DaskExecutor", "Embedded", "LocalWorkers", "make_executor"]
+
+Done = Callable[[int, list, float], None]
+
+#: Seconds to wait for a Dask scheduler before giving up.
+DASK_CONNECT_TIMEOUT_S = 5.0
+
+
+class Embedded:
+    """Run chunks one after another in this process."""
+
+    name = "embedded"
+
+    def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
+        """Run ``chunks``; call ``done`` after each."""
+        for c in chunks:
+            done(*run_chunk(payload, c))
+
+
+class LocalWorkers:
+    """Run chunks on ``n`` local worker processes (started with ``spawn``)."""
+
+    def __init__(self, n: int) -> None:
+        if not (isinstance(n, int) and n >= 1):
+            raise ConfigError(f"--workers must be an integer >= 1, got {n!r}")
+        self.n = n
+        self.name = f"workers={n}"
+
+    def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
+        """Run ``chunks``; call ``done`` as each finishes (in any order)."""
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
+
+        pool = ProcessPoolExecutor(self.n, mp_context=mp.get_context("spawn"))
+        try:
+            futures = [pool.submit(run_chunk, payload, c) for c in chunks]
+            for f in as_completed(futures):
+                done(*f.result())
+        except BrokenProcessPool:
+            raise ExecutorError(
+                "a local worker process died; run the same command again to finish the sweep"
+            ) from None
+        finally:
+            for p in list(getattr(pool, "_processes", {}).values()):
+                if p.is_alive():
+                    p.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Run chunks as Dask tasks on a scheduler at ``address``, or on a LocalCluster."""
+
+    def __init__(self, address: str) -> None:
+        if address != "local" and not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", address):
+            raise ConfigError(
+                f"--dask {address!r} is not a scheduler address; valid: tcp://host:port or local"
+            )
+        self.address = address
+        self.name = f"dask={address}"
+
+    def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
+        """Run ``chunks`` as one task each; call ``done`` as each finishes."""
+        try:
+            from distributed import Client, LocalCluster, as_completed
+        except ImportError:  # pragma: no cover - a dependency of the package
+            raise ExecutorError("--dask needs the 'distributed' package") from None
+        import dask
+
+        cluster = None
+        with dask.config.set({"distributed.comm.timeouts.connect": f"{DASK_CONNECT_TIMEOUT_S}s"}):
+            try:
+                if self.address == "local":
+                    cluster = LocalCluster(
+                        n_workers=2,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                        silence_logs=50,
+                    )
+                    client = Client(cluster, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
+                else:
+                    client = Client(self.address, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
+            except (OSError, TimeoutError) as exc:
+                if cluster is not None:
+                    cluster.close()
+                raise ExecutorError(
+                    f"--dask {self.address}: no Dask scheduler answered within "
+                    f"{DASK_CONNECT_TIMEOUT_S:g} s ({type(exc).__name__})"
+                ) from None
+        try:
+            futures = client.map(run_chunk, [payload] * len(chunks), list(chunks), pure=False)
+            for f in as_completed(futures):
+                try:
+                    done(*f.result())
+                except (OSError, TimeoutError) as exc:
+                    raise ExecutorError(
+                        f"--dask {self.address}: lost the scheduler or a worker ({exc}); run the "
+                        "same command again to finish the sweep"
+                    ) from None
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def make_executor(workers: int | None = None, dask: str | None = None):
+    """The executor of the command-line options (embedded when neither is given)."""
+    if workers is not None and dask is not None:
+        raise ConfigError("give --workers or --dask, not both")
+    if dask is not None:
+        return DaskExecutor(dask)
+    if workers is not None:
+        return LocalWorkers(workers)
+    return Embedded()

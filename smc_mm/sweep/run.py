@@ -1,0 +1,199 @@
+"""``smc-mm sweep``: run every missing chunk of a sweep, then assemble its output folder.
+
+Output folder (complete or absent; see :mod:`.store` for how it is built)::
+
+    OUT/sweep.json                  marker: spec hash, seed, case and chunk counts
+    OUT/chunks/chunk_*.json         the records, chunk by chunk (what a resume reads)
+    OUT/results.csv, results.parquet  one row per case (see :mod:`.summary`)
+    OUT/summary.json                counts, failure rate, best/worst, spec hash, timings
+    OUT/*.png                       heat maps, Pareto front, Monte Carlo distributions
+    OUT/cases/<id>/result.npz       full time series of the kept cases (best, worst, named)
+"""
+
+from __future__ import annotations
+
+import json
+import secrets
+import time
+from pathlib import Path
+
+from ..atomic import write_text_atomic
+from ..errors import ConfigError
+from ..scenario import Scenario
+from .cases import case_index, n_chunks, sweep_cases
+from .engine import SweepContext, flatten_metrics, metric_columns, run_full
+from .executors import Embedded
+from .progress import Progress
+from .store import KIND, SweepStore, spec_hash
+from .summary import best_worst, build_table, summarise, write_table
+
+__all__ = ["check_sweep", "keep_indices", "run_sweep"]
+
+
+def check_sweep(scenario: Scenario, reproducible: bool = False):
+    """The scenario's sweep spec, refused when absent or not reproducible as asked.
+
+    Raises:
+        ConfigError: no ``[sweep]``, or random draws without a seed under ``reproducible``.
+    """
+    spec = scenario.sweep
+    if spec is None:
+        raise ConfigError(f"{scenario.source} has no [sweep] section; nothing to sweep")
+    if reproducible and spec.draws and spec.seed is None:
+        raise ConfigError(
+            f"{scenario.source}: sweep draws {', '.join(d.name for d in spec.draws)} at random "
+            "but gives no sweep.seed; --reproducible needs one (e.g. seed = 1)"
+        )
+    return spec
+
+
+def keep_indices(keep, n_cases: int, best: int | None, worst: int | None) -> list[int]:
+    """Case indices to keep in full: ``best``, ``worst`` and case ids, without repeats."""
+    out: list[int] = []
+    for k in keep:
+        if k in ("best", "worst"):
+            i = best if k == "best" else worst
+            if i is None:
+                continue
+        else:
+            i = case_index(k, n_cases)
+        if i not in out:
+            out.append(i)
+    return out
+
+
+def payload_of(scenario: Scenario, digest: str, seed) -> dict:
+    """Plain data a worker rebuilds the sweep from (see :func:`.engine.context_for`)."""
+    from ..scenario.table import jsonable
+
+    base = scenario.base_dir
+    return {
+        "raw": jsonable(scenario.raw),
+        "base_dir": str(Path(base).resolve()) if base is not None else None,
+        "source": scenario.source,
+        "seed": seed,
+        "hash": digest,
+    }
+
+
+def run_sweep(
+    scenario: Scenario,
+    out: Path,
+    *,
+    executor=None,
+    keep=None,
+    reproducible: bool = False,
+    figures: bool = True,
+    stream=None,
+    quiet: bool = False,
+) -> dict:
+    """Run (or resume) the sweep of ``scenario`` into ``out``; returns the summary.
+
+    Raises:
+        ConfigError: see :func:`check_sweep`, a bad ``keep`` id, or an output or work folder
+            holding another sweep.
+        ExecutorError: the executor could not start or lost its workers.
+    """
+    t_start = time.perf_counter()
+    spec = check_sweep(scenario, reproducible)
+    executor = executor or Embedded()
+    keep = tuple(spec.keep if keep is None else keep)
+    for k in keep:
+        if k not in ("best", "worst"):
+            case_index(k, spec.n_cases)
+    digest = spec_hash(scenario)
+    store = SweepStore(out)
+    work_marker = store.check(digest, scenario.source)
+    done_marker = store.complete()
+    if done_marker is not None:
+        summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        summary["already_complete"] = True
+        return summary
+    seed = spec.seed
+    if work_marker is not None:
+        seed = work_marker.get("seed")
+    elif spec.draws and seed is None:
+        seed = secrets.randbits(63)
+    # Validate everything (models, names, every case's parameters) before writing anything.
+    ctx = SweepContext(scenario, seed)
+    sweep_cases(spec, seed)
+    sizes = [min(spec.chunk, spec.n_cases - c * spec.chunk) for c in range(n_chunks(spec))]
+    marker = {
+        "kind": KIND,
+        "hash": digest,
+        "seed": seed,
+        "cases": spec.n_cases,
+        "chunk": spec.chunk,
+        "chunks": len(sizes),
+        "scenario": scenario.source,
+    }
+    store.open(marker)
+    try:
+        missing = store.missing(sizes)
+        todo = sum(sizes[c] for c in missing)
+        progress = Progress(spec.n_cases, spec.n_cases - todo, stream, enabled=not quiet)
+        compute = [0.0]
+
+        def done(chunk: int, records: list, seconds: float) -> None:
+            store.write_chunk(chunk, records)
+            compute[0] += seconds
+            progress.update(len(records))
+
+        t_run = time.perf_counter()
+        try:
+            if missing:
+                executor.run(payload_of(scenario, digest, seed), missing, done)
+        finally:
+            progress.close()
+        run_s = time.perf_counter() - t_run
+        summary = _assemble(ctx, store, sizes, keep, figures, digest, seed, executor)
+        summary["timings"] = {
+            "wall_s": time.perf_counter() - t_start,
+            "chunks_s": run_s,
+            "chunk_compute_s": compute[0],
+            "chunks_run": len(missing),
+            "chunks_resumed": len(sizes) - len(missing),
+            "cases_per_s": todo / run_s if run_s > 0 and todo else None,
+        }
+        write_text_atomic(store.work / "summary.json", json.dumps(summary, indent=2) + "\n")
+        store.finalise()
+    finally:
+        store.close()
+    return summary
+
+
+def _assemble(ctx, store, sizes, keep, figures, digest, seed, executor) -> dict:
+    spec = ctx.scenario.sweep
+    df = build_table(store.records(sizes), spec.names, metric_columns(ctx.coordinates, ctx.joints))
+    files = write_table(df, store.work)
+    best, worst = best_worst(df)
+    kept = []
+    for case, outcome in run_full(ctx, keep_indices(keep, spec.n_cases, best, worst)):
+        entry = {"case": case.index, "case_id": case.id, "params": case.params}
+        if isinstance(outcome, Exception):
+            entry["error"] = str(outcome)
+        else:
+            folder = store.work / "cases" / case.id
+            outcome.save(folder / "result.npz")
+            from ..metrics import compute_metrics
+
+            flat = flatten_metrics(compute_metrics(outcome, ctx.scenario.transient).to_dict())
+            row = df[df["case"] == case.index].iloc[0]
+            entry["result_file"] = f"cases/{case.id}/result.npz"
+            entry["reproduced"] = all(
+                float(row[k]) == v or (v != v and row[k] != row[k]) for k, v in flat.items()
+            )
+        kept.append(entry)
+    if figures:
+        from ..plotting.sweep import save_sweep_figures
+
+        files += save_sweep_figures(df, spec, store.work, failure_col="status")
+    return summarise(
+        df,
+        spec.names,
+        digest=digest,
+        seed=seed,
+        executor=executor.name,
+        timings={},
+        kept=kept,
+    ) | {"files": files}
