@@ -27,6 +27,11 @@ PROMISED = {
 }
 # The example scenario files, and whether their run also writes the HTML replays.
 TOML_REPLAY = {"fast_circle.toml": True, "fixed_arm.toml": False}
+# The example sweep files (run by `smc-mm sweep`) and the figures each run writes.
+SWEEP_TOMLS = {
+    "paper_gain_map.toml": ("heatmaps.png", "pareto.png"),
+    "mass_error_mc.toml": ("montecarlo.png", "pareto.png"),
+}
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -36,7 +41,7 @@ def test_every_example_is_listed():
     scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
     tomls = sorted(p.name for p in EXAMPLES.glob("*.toml"))
     assert scripts == sorted(PROMISED)
-    assert tomls == sorted(TOML_REPLAY)
+    assert tomls == sorted({**TOML_REPLAY, **SWEEP_TOMLS})
     readme = (EXAMPLES / "README.md").read_text(encoding="utf-8")
     for name in scripts + tomls:
         assert f"`{name}`" in readme, name
@@ -78,7 +83,7 @@ def test_example_script_runs(name, tmp_path):
     assert not list(out.rglob("*.tmp*"))
 
 
-@pytest.mark.parametrize("name", sorted(TOML_REPLAY))
+@pytest.mark.parametrize("name", sorted({**TOML_REPLAY, **SWEEP_TOMLS}))
 def test_example_scenario_is_documented(name):
     """The file starts with a comment block, loads, and has a description."""
     path = EXAMPLES / name
@@ -107,3 +112,25 @@ def test_example_scenario_runs_and_tracks(name, example_toml_run):
         for fig in CASE_FIGURES:
             assert (folder / fig).read_bytes()[:8] == PNG
         assert (folder / "replay.html").is_file() == replay
+
+
+@pytest.mark.parametrize("name", sorted(SWEEP_TOMLS))
+def test_example_sweep_runs(name, tmp_path, cli):
+    """`smc-mm sweep` on the example (shortened to 0.2 s) writes every case and its figures."""
+    text = (EXAMPLES / name).read_text(encoding="utf-8")
+    text = text.replace("duration = 10.0", "duration = 0.2").replace(
+        "transient = 1.0", "transient = 0.1"
+    )
+    short = tmp_path / name
+    short.write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    proc = cli("sweep", short, "--out", out, "--reproducible", "--quiet", timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    scenario = load_scenario(EXAMPLES / name)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["cases"] == scenario.sweep.n_cases == sum(summary["counts"].values())
+    for fig in SWEEP_TOMLS[name]:
+        assert (out / fig).read_bytes()[:8] == PNG
+    for kept in summary["kept"]:
+        assert kept["reproduced"] is True
+        assert (out / kept["result_file"]).is_file()

@@ -33,6 +33,8 @@ class PayloadSpec:
         max_mass: Upper end of the search [kg], > 0.
         tolerance: Width of the final bracket [kg], > 0.
         candidates: Masses simulated per bisection round (one batch), >= 1.
+        nominal_knows: True when the controller's nominal model carries the same payload
+            (a known load); False (default) when only the plant does (an unmodelled load).
     """
 
     max_ee_rms: float = 5e-3
@@ -40,6 +42,7 @@ class PayloadSpec:
     max_mass: float = 10.0
     tolerance: float = 0.01
     candidates: int = 8
+    nominal_knows: bool = False
 
     def __post_init__(self) -> None:
         checks = (
@@ -71,6 +74,7 @@ def read_payload(tab: Table) -> PayloadSpec | None:
             max_mass=tab.get("max_mass", float, d.max_mass),
             tolerance=tab.get("tolerance", float, d.tolerance),
             candidates=tab.get("candidates", int, d.candidates),
+            nominal_knows=tab.get("nominal_knows", bool, d.nominal_knows),
         )
     except ConfigError as exc:
         if str(exc).startswith(tab.source):

@@ -163,7 +163,8 @@ def _flatten(data: dict, prefix: str = "") -> dict:
     out = {}
     for key, value in data.items():
         name = f"{prefix}{key}"
-        is_spec = isinstance(value, dict) and set(value) & {*GRIDS, *DISTRIBUTIONS}
+        kinds = {*GRIDS, *DISTRIBUTIONS}
+        is_spec = isinstance(value, dict) and (bool(set(value) & kinds) or is_parameter(name))
         if isinstance(value, dict) and not is_spec:
             out.update(_flatten(value, name + "."))
         else:

@@ -40,6 +40,7 @@ def add_sweep_parsers(sub) -> None:
     )
     s.add_argument("--reproducible", action="store_true", help="refuse random draws without a seed")
     s.add_argument("--no-figures", action="store_true", help="do not write figures")
+    s.add_argument("--no-replay", action="store_true", help="--case: do not write the HTML replay")
     s.add_argument("--quiet", action="store_true", help="no progress output")
     s.set_defaults(func=_cmd_sweep)
 
@@ -71,7 +72,14 @@ def _cmd_sweep(args) -> int:
     if args.case is not None:
         from .single import run_single_case
 
-        rec = run_single_case(scenario, args.case, args.out, reproducible=args.reproducible)
+        rec = run_single_case(
+            scenario,
+            args.case,
+            args.out,
+            reproducible=args.reproducible,
+            figures=not args.no_figures,
+            replay=not args.no_replay,
+        )
         print(f"case {rec['label']}: ee RMS {1e3 * rec['ee_rms_error_m']:.4f} mm")
         print(f"wrote {args.out / 'metrics.json'}")
         return 0

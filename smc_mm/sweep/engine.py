@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 #: TrackingMetrics lists given per tracked coordinate; the other lists are per arm joint.
-PER_COORDINATE = ("joint_rms_error", "joint_max_error")
+PER_COORDINATE = ("joint_rms_error", "joint_max_error", "control_effort_rms")
 _NAMES = ("joint_names", "coordinate_names")
 
 
@@ -121,7 +121,10 @@ def flatten_metrics(metrics: dict) -> dict:
         if key in _NAMES:
             continue
         if isinstance(value, list):
-            names = metrics["coordinate_names" if key in PER_COORDINATE else "joint_names"]
+            first, second = ("coordinate_names", "joint_names")[
+                :: 1 if key in PER_COORDINATE else -1
+            ]
+            names = metrics[first] if len(metrics[first]) == len(value) else metrics[second]
             if len(names) != len(value):
                 names = [str(i) for i in range(len(value))]
             flat.update({f"{key}.{n}": float(x) for n, x in zip(names, value)})

@@ -24,13 +24,19 @@ __all__ = ["DaskExecutor", "Embedded", "LocalWorkers", "make_executor"]
 Done = Callable[[int, list, float], None]
 
 #: Seconds to wait for a Dask scheduler before giving up.
-DASK_CONNECT_TIMEOUT_S = 5.0
+DASK_CONNECT_TIMEOUT_S = 3.0
 
 
 class Embedded:
     """Run chunks one after another in this process."""
 
     name = "embedded"
+
+    def start(self) -> None:
+        """Nothing to start."""
+
+    def close(self) -> None:
+        """Nothing to stop."""
 
     def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
         """Run ``chunks``; call ``done`` after each."""
@@ -46,6 +52,12 @@ class LocalWorkers:
             raise ConfigError(f"--workers must be an integer >= 1, got {n!r}")
         self.n = n
         self.name = f"workers={n}"
+
+    def start(self) -> None:
+        """Workers start with the first chunk."""
+
+    def close(self) -> None:
+        """Workers stop with the last chunk."""
 
     def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
         """Run ``chunks``; call ``done`` as each finishes (in any order)."""
@@ -79,50 +91,74 @@ class DaskExecutor:
             )
         self.address = address
         self.name = f"dask={address}"
+        self.client = None
+        self.cluster = None
 
-    def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
-        """Run ``chunks`` as one task each; call ``done`` as each finishes."""
+    def start(self) -> None:
+        """Connect to the scheduler (or start the LocalCluster); one line if none answers.
+
+        Raises:
+            ExecutorError: no scheduler answered within :data:`DASK_CONNECT_TIMEOUT_S`.
+        """
         try:
-            from distributed import Client, LocalCluster, as_completed
+            from distributed import Client, LocalCluster
         except ImportError:  # pragma: no cover - a dependency of the package
             raise ExecutorError("--dask needs the 'distributed' package") from None
         import dask
 
-        cluster = None
-        with dask.config.set({"distributed.comm.timeouts.connect": f"{DASK_CONNECT_TIMEOUT_S}s"}):
+        timeout = f"{DASK_CONNECT_TIMEOUT_S}s"
+        with dask.config.set({"distributed.comm.timeouts.connect": timeout}):
             try:
                 if self.address == "local":
-                    cluster = LocalCluster(
+                    self.cluster = LocalCluster(
                         n_workers=2,
                         threads_per_worker=1,
                         processes=True,
                         dashboard_address=None,
                         silence_logs=50,
                     )
-                    client = Client(cluster, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
+                    self.client = Client(self.cluster, timeout=timeout)
                 else:
-                    client = Client(self.address, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
-            except (OSError, TimeoutError) as exc:
-                if cluster is not None:
-                    cluster.close()
+                    self.client = Client(self.address, timeout=timeout)
+            except Exception as exc:  # OSError, TimeoutError, or garbage from a non-Dask peer
+                self.close()
                 raise ExecutorError(
                     f"--dask {self.address}: no Dask scheduler answered within "
                     f"{DASK_CONNECT_TIMEOUT_S:g} s ({type(exc).__name__})"
                 ) from None
-        try:
-            futures = client.map(run_chunk, [payload] * len(chunks), list(chunks), pure=False)
-            for f in as_completed(futures):
-                try:
-                    done(*f.result())
-                except (OSError, TimeoutError) as exc:
-                    raise ExecutorError(
-                        f"--dask {self.address}: lost the scheduler or a worker ({exc}); run the "
-                        "same command again to finish the sweep"
-                    ) from None
-        finally:
+
+    def run(self, payload: dict, chunks: Sequence[int], done: Done) -> None:
+        """Run ``chunks`` as one task each; call ``done`` as each finishes."""
+        from distributed import as_completed
+
+        if self.client is None:
+            self.start()
+        futures = self.client.map(run_chunk, [payload] * len(chunks), list(chunks), pure=False)
+        for f in as_completed(futures):
+            try:
+                result = f.result()
+            except (OSError, TimeoutError) as exc:
+                raise ExecutorError(
+                    f"--dask {self.address}: lost the scheduler or a worker ({exc}); run the "
+                    "same command again to finish the sweep"
+                ) from None
+            except Exception as exc:
+                if type(exc).__name__ != "KilledWorker":
+                    raise
+                raise ExecutorError(
+                    f"--dask {self.address}: a worker died running a chunk ({exc}); run the "
+                    "same command again to finish the sweep"
+                ) from None
+            done(*result)
+
+    def close(self) -> None:
+        """Disconnect (and stop the LocalCluster)."""
+        client, cluster = self.client, self.cluster
+        self.client = self.cluster = None
+        if client is not None:
             client.close()
-            if cluster is not None:
-                cluster.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def make_executor(workers: int | None = None, dask: str | None = None):

@@ -127,8 +127,9 @@ def run_sweep(
         "chunks": len(sizes),
         "scenario": scenario.source,
     }
-    store.open(marker)
+    executor.start()  # a scheduler that does not answer: refused before anything is written
     try:
+        store.open(marker)
         missing = store.missing(sizes)
         todo = sum(sizes[c] for c in missing)
         progress = Progress(spec.n_cases, spec.n_cases - todo, stream, enabled=not quiet)
@@ -159,6 +160,7 @@ def run_sweep(
         store.finalise()
     finally:
         store.close()
+        executor.close()
     return summary
 
 

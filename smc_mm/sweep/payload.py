@@ -1,0 +1,222 @@
+r"""``smc-mm payload``: the largest payload per gain case, by batched bisection.
+
+For each gain case, a mass :math:`m` [kg] hung at the end effector (the plant's
+``payload_mass``; the controller's nominal model keeps the scenario's, or carries the same
+mass with ``nominal_knows = true``) is *admissible*
+when the run does not diverge, its end-effector RMS error is at most
+``[payload] max_ee_rms``, and :math:`|\tau^{cmd}_{i,k}| \le \bar\tau_i` for every joint and
+every :math:`t_k \ge` ``startup`` (see :mod:`smc_mm.scenario.payload`).
+
+Search, assuming admissibility is monotone in :math:`m`: round 0 simulates ``candidates``
+masses evenly spread on :math:`[0, m_{max}]`; the bracket :math:`[m_{lo}, m_{hi}]` is the
+last admissible mass before the first inadmissible one, and that one.  Each later round
+simulates ``candidates`` masses evenly inside the bracket, narrowing it
+``candidates + 1`` times, until :math:`m_{hi} - m_{lo} \le` ``tolerance``.  Every round
+is one batch over all gain cases still open.  The answer is :math:`m_{lo}` (admissible),
+with tolerance :math:`m_{hi} - m_{lo}`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..metrics import compute_metrics
+from ..runner import prepare
+from ..scenario import Scenario
+from .batch_api import BatchCase, simulate_batch
+from .cases import batch_case, check_parameters, sweep_cases
+
+__all__ = ["admissible", "bracket", "gain_cases", "run_payload", "search_payload"]
+
+
+def admissible(result, transient: float, max_ee_rms: float, startup: float) -> tuple[bool, dict]:
+    """Whether a run meets the payload criteria, with the numbers that decided it."""
+    if isinstance(result, Exception):
+        return False, {"diverged": str(result)}
+    ee = compute_metrics(result, transient).ee_rms_error_m
+    window = result.t >= startup - 1e-12
+    with np.errstate(invalid="ignore"):
+        excess = np.abs(result.tau_cmd[window]) - result.tau_limit[window]
+    worst = float(np.max(excess)) if excess.size else -np.inf
+    ok = ee <= max_ee_rms and worst <= 0.0
+    return bool(ok), {"ee_rms_error_m": float(ee), "torque_excess_nm": worst}
+
+
+def bracket(masses, ok) -> tuple[float, float]:
+    """(last admissible mass before the first inadmissible one, that one); inf if none fails.
+
+    Returns ``(nan, smallest mass)`` when the smallest mass already fails.
+    """
+    order = np.argsort(masses)
+    m = np.asarray(masses, dtype=float)[order]
+    a = np.asarray(ok, dtype=bool)[order]
+    if a.all():
+        return float(m[-1]), np.inf
+    first_bad = int(np.argmin(a))
+    lo = float(m[first_bad - 1]) if first_bad > 0 else float("nan")
+    return lo, float(m[first_bad])
+
+
+def gain_cases(scenario: Scenario, coordinates, joints) -> list[tuple[str, dict, BatchCase]]:
+    """(label, parameters, batch case) per gain case: the [sweep] cases, or [[cases]]."""
+    spec = scenario.sweep
+    if spec is not None:
+        if "plant.payload_mass" in spec.names:
+            raise ConfigError(
+                f"{scenario.source}: sweep.plant.payload_mass is what smc-mm payload searches; "
+                "remove it from [sweep]"
+            )
+        if spec.draws and spec.seed is None:
+            raise ConfigError(f"{scenario.source}: smc-mm payload needs sweep.seed for draws")
+        check_parameters(scenario, spec, coordinates, joints)
+        out = []
+        for c in sweep_cases(spec, spec.seed):
+            label = c.id + " " + ", ".join(f"{k}={v}" for k, v in c.params.items())
+            out.append((label, c.params, batch_case(scenario, c, coordinates)))
+        return out
+    from .cases import SweepCase
+
+    out = []
+    for case in scenario.case_list():
+        sub = dataclasses.replace(scenario, controller=case.controller)
+        out.append((case.label, {}, batch_case(sub, SweepCase(0, {}), coordinates)))
+    return out
+
+
+def search_payload(scenario: Scenario, progress=None) -> list[dict]:
+    """Run the batched bisection for every gain case (see the module docs)."""
+    spec = scenario.payload
+    if spec is None:
+        raise ConfigError(f"{scenario.source} has no [payload] section; see smc-mm payload -h")
+    p = prepare(scenario)
+    coords = list(p.plant.coordinate_names)
+    joints = [str(n) for n in p.plant.model.names[1:]]
+    cases = gain_cases(scenario, coords, joints)
+    models: dict = {}
+    state = [
+        {"label": lab, "params": par, "case": bc, "evals": [], "lo": 0.0, "hi": spec.max_mass}
+        for lab, par, bc in cases
+    ]
+    open_cases = list(range(len(state)))
+    rounds = 0
+    while open_cases:
+        batch, owners = [], []
+        for j in open_cases:
+            st = state[j]
+            if rounds == 0:
+                masses = np.linspace(0.0, spec.max_mass, max(spec.candidates, 2))
+            else:
+                masses = np.linspace(st["lo"], st["hi"], spec.candidates + 2)[1:-1]
+            for m in masses:
+                case = st["case"]
+                plant = dataclasses.replace(case.plant, payload_mass=float(m))
+                nominal = case.nominal
+                if spec.nominal_knows:
+                    nominal = dataclasses.replace(nominal, payload_mass=float(m))
+                batch.append(dataclasses.replace(case, plant=plant, nominal=nominal))
+                owners.append((j, float(m)))
+        results = simulate_batch(
+            p.plant, p.reference, p.actuators, scenario.simulation, batch, models=models
+        )
+        for (j, m), res in zip(owners, results):
+            ok, info = admissible(res, scenario.transient, spec.max_ee_rms, spec.startup)
+            state[j]["evals"].append({"mass_kg": m, "admissible": ok, **info})
+        rounds += 1
+        still = []
+        for j in open_cases:
+            st = state[j]
+            lo, hi = bracket(
+                [e["mass_kg"] for e in st["evals"]], [e["admissible"] for e in st["evals"]]
+            )
+            st["lo"], st["hi"], st["rounds"] = lo, hi, rounds
+            if np.isfinite(lo) and np.isfinite(hi) and hi - lo > spec.tolerance:
+                still.append(j)
+        open_cases = still
+        if progress is not None:
+            progress(rounds, len(batch), len(open_cases))
+    rows = []
+    for st in state:
+        lo, hi = st["lo"], st["hi"]
+        status = "bracketed"
+        if not np.isfinite(lo):
+            status = "inadmissible without payload"
+        elif not np.isfinite(hi):
+            status = "admissible up to max_mass"
+        rows.append(
+            {
+                "label": st["label"],
+                "params": st["params"],
+                "status": status,
+                "payload_kg": lo if np.isfinite(lo) else 0.0,
+                "mass_lo_kg": lo,
+                "mass_hi_kg": hi,
+                "tolerance_kg": hi - lo if np.isfinite(hi - lo) else None,
+                "rounds": st["rounds"],
+                "evaluations": sorted(st["evals"], key=lambda e: e["mass_kg"]),
+            }
+        )
+    return rows
+
+
+def run_payload(scenario: Scenario, out: Path, stream=None) -> dict:
+    """Search and write ``out/payload.json`` and ``out/payload.csv``; returns the document.
+
+    The folder is built beside ``out`` and moved into place whole.  An existing ``out`` is
+    replaced only when it holds an earlier ``payload.json`` and nothing else of note.
+    """
+    out = Path(out)
+    if out.exists() and (
+        not out.is_dir() or (any(out.iterdir()) and not (out / "payload.json").is_file())
+    ):
+        raise ConfigError(f"--out {out} exists and is not a folder smc-mm payload wrote")
+
+    def progress(r, n, left):
+        if stream is not None:
+            print(
+                f"payload: round {r}: {n} runs, {left} case(s) still open", file=stream, flush=True
+            )
+
+    rows = search_payload(scenario, progress)
+    spec = scenario.payload
+    doc = {
+        "scenario": scenario.describe(),
+        "criteria": dataclasses.asdict(spec),
+        "transient_s": scenario.transient,
+        "cases": rows,
+    }
+    import pandas as pd
+
+    table = pd.DataFrame(
+        [
+            {k: v for k, v in r.items() if k not in ("evaluations", "params")} | r["params"]
+            for r in rows
+        ]
+    )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.payload-", dir=out.parent))
+    try:
+        (tmp / "payload.json").write_text(json.dumps(doc, indent=2, allow_nan=True) + "\n")
+        table.to_csv(tmp / "payload.csv", index=False, float_format="%.17g")
+        for f in tmp.iterdir():
+            with open(f, "rb") as fh:
+                os.fsync(fh.fileno())
+        os.chmod(tmp, 0o755)
+        if out.exists():
+            old = out.parent / f".{out.name}.payload-old"
+            shutil.rmtree(old, ignore_errors=True)
+            os.replace(out, old)
+            os.replace(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return doc

@@ -1,0 +1,115 @@
+"""The [sweep] section: grids, draws, their product, and the deterministic case list."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from smc_mm import ConfigError, load_scenario
+from smc_mm.scenario.sweep import read_sweep
+from smc_mm.scenario.table import Table
+from smc_mm.sweep.cases import case_id, case_index, chunk_cases, n_chunks, sweep_cases
+
+from sweep_files import TINY_SWEEP, paper_body, write
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def spec_of(text: str):
+    return read_sweep(Table(tomllib.loads(text).get("sweep", {}), "sweep", "<test>"))
+
+
+def test_grids_are_the_closed_form_values():
+    """linspace gives a + i (b - a)/(n - 1); logspace gives a (b/a)^(i/(n-1)) with exact ends."""
+    spec = spec_of(
+        "[sweep]\nlambda = { linspace = [10.0, 200.0, 20] }\nk = { logspace = [1.0, 1000.0, 4] }"
+    )
+    lam, k = spec.grid
+    assert lam.values == tuple(10.0 + 10.0 * i for i in range(20))
+    assert k.kind == "logspace" and k.values[0] == 1.0 and k.values[-1] == 1000.0
+    assert np.allclose(k.values, [1.0, 10.0, 100.0, 1000.0], rtol=1e-14)
+    assert spec.n_cases == 80
+
+
+def test_dotted_and_quoted_keys_name_the_same_parameter():
+    """`plant.mass_scale = ...` (a TOML dotted key) and `"plant.mass_scale" = ...` agree."""
+    a = spec_of("[sweep]\nplant.mass_scale = [0.9, 1.1]")
+    b = spec_of('[sweep]\n"plant.mass_scale" = [0.9, 1.1]')
+    assert a == b and a.names == ("plant.mass_scale",)
+
+
+def test_product_order_and_draws_follow_the_documented_rule():
+    """Case i = (grid point i // S, sample i % S); draw axis a comes from default_rng([seed, a])."""
+    spec = spec_of(TINY_SWEEP + "nominal.mass_scale = { normal = [1.0, 0.05] }\n")
+    assert spec.n_cases == 2 * 3 * 2 and n_chunks(spec) == 4
+    cases = sweep_cases(spec, spec.seed)
+    u = np.random.default_rng([7, 0]).uniform(0.9, 1.1, 2)
+    nrm = np.random.default_rng([7, 1]).normal(1.0, 0.05, 2)
+    ks = [10.0, 10.0**1.5, 100.0]
+    for i, case in enumerate(cases):
+        g, s = divmod(i, 2)
+        assert case.index == i and case.id == f"c{i}"
+        assert case.params["lambda"] == [20.0, 50.0][g // 3]
+        assert math.isclose(case.params["k"], ks[g % 3], rel_tol=1e-14)
+        assert case.params["plant.mass_scale"] == u[s]
+        assert case.params["nominal.mass_scale"] == nrm[s]
+
+
+def test_a_case_depends_only_on_the_spec_and_its_index():
+    """Case i built alone, in its chunk, or in the full list has the same parameters."""
+    spec = spec_of(TINY_SWEEP)
+    full = sweep_cases(spec, spec.seed)
+    for i in (0, 5, 11):
+        assert sweep_cases(spec, spec.seed, [i])[0] == full[i]
+    assert [c.index for c in chunk_cases(spec, spec.seed, 3)] == [9, 10, 11]
+    assert full[3] == chunk_cases(spec, spec.seed, 1)[0]
+
+
+def test_loguniform_draws_stay_in_range_and_are_log_uniform():
+    """exp(U(ln a, ln b)): every draw in [a, b]; the median is near sqrt(a b)."""
+    spec = spec_of("[sweep]\nk = { loguniform = [1.0, 100.0] }\nsamples = 2000\nseed = 3")
+    k = np.array([c.params["k"] for c in sweep_cases(spec, 3)])
+    assert k.min() >= 1.0 and k.max() <= 100.0
+    assert 8.0 < np.median(k) < 12.5
+
+
+def test_case_ids_round_trip():
+    """case_index(case_id(i)) == i; plain integers are ids too; out of range is refused."""
+    assert case_index(case_id(17), 18) == 17 and case_index("3", 18) == 3
+    with pytest.raises(ConfigError, match=r"valid: c0 \.\. c17"):
+        case_index("c18", 18)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("masss = [1.0]", r"sweep\.masss is not a parameter.*valid: boundary, k, kd, kp, lambda"),
+        ("k = []", r"sweep\.k is an empty grid"),
+        ("k = { linspace = [1.0, 2.0, 0] }", r"sweep\.k is an empty grid"),
+        ("k = { logspace = [0.0, 2.0, 3] }", r"needs a, b > 0"),
+        ("k = { gauss = [1.0, 2.0] }", r"unknown kind 'gauss'"),
+        ("k = { uniform = [2.0, 1.0] }", r"needs a < b"),
+        ("k = [1.0, nan]", r"finite numbers"),
+        ("k = [1.0]\nsamples = 3", r"no parameter is a random draw"),
+        ("samples = 2", r"names no parameter"),
+        ("k = [1.0]\nchunk = 0", r"sweep\.chunk must be an integer >= 1"),
+    ],
+)
+def test_bad_sweep_sections_are_one_line_errors(text, message):
+    """Each malformed [sweep] is refused with one line naming the key and what is valid."""
+    with pytest.raises(ConfigError, match=message) as info:
+        spec_of("[sweep]\n" + text)
+    assert "\n" not in str(info.value)
+
+
+def test_scenario_carries_its_sweep(tmp_path):
+    """load_scenario reads [sweep]; a scenario without one has sweep None."""
+    s = load_scenario(write(tmp_path, paper_body() + TINY_SWEEP))
+    assert s.sweep is not None and s.sweep.n_cases == 12
+    assert load_scenario(write(tmp_path, paper_body(), "plain")).sweep is None
