@@ -5,6 +5,11 @@ sample and commands :math:`\tau_k`; the plant then integrates over :math:`[t_k, 
 :math:`\tau_k` held and clipped to the actuator envelope (see :mod:`smc_mm.integrators`).
 The loop stops with :class:`~smc_mm.errors.SimulationDivergedError` naming the time as soon as
 the state is non-finite or :math:`\|v\|` exceeds ``max_speed``.
+
+Optional robustness inputs (:mod:`smc_mm.robustness`): a matched disturbance torque added to
+the actuators' output, and measurement noise on the state the controller reads.  Both are
+sampled on the control grid before the loop starts and recorded in the result's metadata.
+:func:`smc_mm.batch.simulate_batch` runs many cases of this same loop in lockstep.
 """
 
 from __future__ import annotations
@@ -20,9 +25,10 @@ import pinocchio as pin
 from .actuators import ActuatorLimits
 from .controllers import Controller
 from .errors import ConfigError, SimulationDivergedError
-from .integrators import INTEGRATORS, PlantStepper
+from .integrators import INTEGRATORS, PlantStepper, semi_implicit_euler
 from .result import SimulationResult
 from .robot import RobotModel
+from .robustness import Disturbance, MeasurementNoise
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -107,6 +113,8 @@ def simulate(
     q0: np.ndarray | None = None,
     v0: np.ndarray | None = None,
     metadata: dict | None = None,
+    disturbance: Disturbance | None = None,
+    noise: MeasurementNoise | None = None,
 ) -> SimulationResult:
     """Run the closed loop and return every sampled signal.
 
@@ -119,6 +127,8 @@ def simulate(
         q0: Initial configuration (nq,) (default: on the reference at t = 0).
         v0: Initial Pinocchio velocity (nv,) (default: on the reference at t = 0).
         metadata: Extra plain data stored in the result (scenario, case label, ...).
+        disturbance: Matched disturbance torque added to the actuators' output (default none).
+        noise: Measurement noise on the (q, v) the controller reads (default none).
 
     Raises:
         ConfigError: mismatched sizes or reference grid.
@@ -134,11 +144,7 @@ def simulate(
         raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
     t = config.time_grid()
     n = len(t)
-    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
-        raise ConfigError(
-            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
-            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
-        )
+    _check_reference(reference, t, nv, config)
     if q0 is None or v0 is None:
         q_init, v_init = initial_state(plant, reference)
         q0 = q_init if q0 is None else q0
@@ -158,7 +164,10 @@ def simulate(
         config.integrator,
         None if cm.planar is None else cm.planar[1],
     )
-    # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
+    names = plant.coordinate_names
+    D = None if disturbance is None else disturbance.sample(t, names)
+    dQ, dV = (None, None) if noise is None else noise.sample(n, names)
+    # q and v are fresh arrays every step (integrate and `v + a` allocate), so the loop
     # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
     Qs: list[np.ndarray] = []
     Vs: list[np.ndarray] = []
@@ -173,10 +182,10 @@ def simulate(
     h = config.dt
     vmax2 = config.max_speed**2
     compute = controller.compute
-    model, data = plant.model, stepper.data
-    aba, integrate = pin.aba, pin.integrate
-    applied = stepper.applied
+    integrate = stepper.integrate
+    acceleration = stepper.acceleration
     fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    noisy = dQ is not None or dV is not None
     step = stepper.step
     substeps = config.substeps
     last = n - 1
@@ -189,18 +198,20 @@ def simulate(
             vv = v.dot(v)
             if not vv < vmax2:
                 _diverged(t, np.array(Qs), np.array(Vs), vmax2, config.max_speed)
-        tau = compute(q, v, zr[k], zdr[k], zddr[k])
+        if noisy:  # the controller reads q (+) dq, v + dv
+            qm = q if dQ is None else integrate(q, dQ[k])
+            vm = v if dV is None else v + dV[k]
+            tau = compute(qm, vm, zr[k], zdr[k], zddr[k])
+        else:
+            tau = compute(q, v, zr[k], zdr[k], zddr[k])
         TAU[k] = tau
         if k == last:
             break
-        if fast:  # PlantStepper.step's semi-implicit Euler, inlined for one substep
-            tau = applied(tau, v)
-            a = aba(model, data, q, v, tau)
-            a *= h
-            v = v + a
-            q = integrate(model, q, h * v)
+        d = None if D is None else D[k]
+        if fast:
+            q, v = semi_implicit_euler(q, v, acceleration(q, v, tau, d), h, integrate)
         else:
-            q, v = step(q, v, tau, h, substeps)
+            q, v = step(q, v, tau, h, substeps, d)
     Q = np.array(Qs)
     V = np.array(Vs)
     vv = V[-1].dot(V[-1])
@@ -212,13 +223,28 @@ def simulate(
             f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
         )
     loop_s = time.perf_counter() - wall_start
-    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+    meta = {
+        "disturbance": None if disturbance is None else disturbance.describe(),
+        "noise": None if noise is None else noise.describe(),
+        **(metadata or {}),
+    }
+    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, meta)
     result.metadata["timing"] = {
         "loop_s": loop_s,
         "total_s": time.perf_counter() - wall_start,
         "steps": n,
     }
     return result
+
+
+def _check_reference(reference, t, nv, config) -> None:
+    """ConfigError unless the reference is sampled on the control grid t with width nv."""
+    n = len(t)
+    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
+        raise ConfigError(
+            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
+            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
+        )
 
 
 def _diverged(t, Q, V, vmax2, max_speed):
@@ -243,7 +269,7 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
     z = cm.coordinates(Q)
     zd = cm.rates(Q, V)
     limit = actuators.envelope(V)
-    applied = np.minimum(np.maximum(TAU, -limit), limit)
+    applied = actuators.apply(TAU, V)
     e = cm.error(z, reference.z)
     s = controller.sliding_variables(e, zd - reference.zd)
     nb = plant.base.nv

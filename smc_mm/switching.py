@@ -27,7 +27,13 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["SCALAR_SWITCHING", "SWITCHING_FUNCTIONS", "scalar_form", "switching_function"]
+__all__ = [
+    "SCALAR_SWITCHING",
+    "SWITCHING_FUNCTIONS",
+    "scalar_form",
+    "switching_function",
+    "vector_form",
+]
 
 _TWO_OVER_PI = 2.0 / np.pi
 
@@ -107,6 +113,25 @@ def scalar_form(name: str) -> tuple[Callable[[float], float], float, float]:
     """
     switching_function(name)
     return _SCALAR_FORMS[name]
+
+
+_VECTOR_FORMS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "arctan": np.arctan,
+    "sat": _sat,
+    "sigmoid": np.tanh,
+    "sign": np.sign,
+    "tanh": np.tanh,
+}
+
+
+def vector_form(name: str) -> tuple[Callable[[np.ndarray], np.ndarray], float, float]:
+    """``(f, a, b)`` of :func:`scalar_form` with ``f`` a numpy ufunc (for batches of states).
+
+    Raises:
+        ConfigError: unknown name (the message lists the valid ones).
+    """
+    _, a, b = scalar_form(name)
+    return _VECTOR_FORMS[name], a, b
 
 
 def switching_function(name: str) -> Callable[[np.ndarray], np.ndarray]:
