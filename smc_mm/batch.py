@@ -202,9 +202,9 @@ def simulate_batch(
     dist = [None if c.disturbance is None else c.disturbance.sample(t, names) for c in cases]
     noise = [(None, None) if c.noise is None else c.noise.sample(n, names) for c in cases]
 
-    Qh = np.empty((n, N, nq))
-    Vh = np.empty((n, N, nv))
-    Th = np.empty((n, N, nv))
+    Qh = np.empty((N, n, nq))  # case-major: each case's history is one contiguous block
+    Vh = np.empty((N, n, nv))
+    Th = np.empty((N, n, nv))
     stopped: dict[int, int] = {}  # case -> first bad sample
     wall = time.perf_counter()
     _lockstep(
@@ -216,7 +216,7 @@ def simulate_batch(
     out: list = []
     vmax2 = config.max_speed**2
     for i, c in enumerate(cases):
-        Q, V, TAU = Qh[:, i].copy(), Vh[:, i].copy(), Th[:, i].copy()
+        Q, V, TAU = Qh[i].copy(), Vh[i].copy(), Th[i].copy()  # no view pins the batch
         outcome: Any
         if i in stopped:
             k = stopped[i]
@@ -247,7 +247,6 @@ def simulate_batch(
                 "batch_loop_s": loop_s,
             }
         out.append(collect(i, outcome) if collect is not None else outcome)
-        del Q, V, TAU
     return out
 
 
@@ -256,7 +255,7 @@ def _lockstep(
     q0, v0, dist, noise, Qh, Vh, Th, stopped,
 ) -> None:  # fmt: skip
     """The control loop over every active lane; fills the histories and ``stopped``."""
-    n = Qh.shape[0]
+    n = Qh.shape[1]
     integrate = BatchIntegrator(robot.model)
     planar_v = None if robot.coords.planar is None else robot.coords.planar[1]
     pin_plants = {k: m.model for k, m in plants.items()}
@@ -285,8 +284,8 @@ def _lockstep(
 
     sel, lanes, d_lanes, dq_lanes, dv_lanes = build(active)
     for k in range(n):
-        Qh[k, sel] = q
-        Vh[k, sel] = v
+        Qh[sel, k] = q
+        Vh[sel, k] = v
         with np.errstate(invalid="ignore", over="ignore"):
             bad = ~(np.einsum("ij,ij->i", v, v) < vmax2)
         if bad.any():  # drop the runaway lanes from the lockstep
@@ -314,7 +313,7 @@ def _lockstep(
                 vm = v.copy()
                 vm[rows] += dv[k]
         tau = lanes.command(qm, vm, z_ref[k], zd_ref[k], zdd_ref[k])
-        Th[k, sel] = tau
+        Th[sel, k] = tau
         if k == n - 1:
             break
         d = None if d_lanes is None else (d_lanes[0], d_lanes[1][k])

@@ -91,9 +91,13 @@ class BatchIntegrator:
             ux, uy, w = D[:, iv], D[:, iv + 1], D[:, iv + 2]
             cv, sv = np.cos(w), np.sin(w)
             small = np.abs(w) <= _SMALL_ANGLE
-            w_safe = np.where(small, 1.0, w)
-            tx = np.where(small, ux, (-uy - (-uy * cv - ux * sv)) / w_safe)
-            ty = np.where(small, uy, (ux - (-uy * sv + ux * cv)) / w_safe)
+            if small.any():
+                w_safe = np.where(small, 1.0, w)
+                tx = np.where(small, ux, (-uy - (-uy * cv - ux * sv)) / w_safe)
+                ty = np.where(small, uy, (ux - (-uy * sv + ux * cv)) / w_safe)
+            else:
+                tx = (-uy - (-uy * cv - ux * sv)) / w
+                ty = (ux - (-uy * sv + ux * cv)) / w
             out[:, iq] = (c0 * tx - s0 * ty) + x0
             out[:, iq + 1] = (s0 * tx + c0 * ty) + y0
             out[:, iq + 2] = c0 * cv - s0 * sv
