@@ -116,6 +116,11 @@ class Disturbance:
     def __hash__(self) -> int:  # the per-coordinate fields may be dicts
         return hash(repr(self))
 
+    def check_names(self, names: Sequence[str]) -> None:
+        """ConfigError if a per-coordinate table names something that is not a coordinate."""
+        for name in ("constant", "amplitude", "noise_std"):
+            per_coordinate_values(getattr(self, name), names, f"disturbance {name}")
+
     def sample(self, t: np.ndarray, names: Sequence[str]) -> np.ndarray:
         """The disturbance at the control instants t (n,) [s]: an (n, len(names)) array [N m, N]."""
         t = np.asarray(t, dtype=float)
@@ -189,6 +194,11 @@ class MeasurementNoise:
     def is_zero(self) -> bool:
         """True when both standard deviations are zero (the controller sees the true state)."""
         return _is_zero(self.q_std) and _is_zero(self.v_std)
+
+    def check_names(self, names: Sequence[str]) -> None:
+        """ConfigError if a per-coordinate table names something that is not a coordinate."""
+        for name in ("q_std", "v_std"):
+            per_coordinate_values(getattr(self, name), names, f"noise {name}")
 
     def sample(self, n: int, names: Sequence[str]) -> tuple[np.ndarray | None, np.ndarray | None]:
         """(dq, dv), each (n, len(names)) or ``None`` where its standard deviation is zero.

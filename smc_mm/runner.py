@@ -59,6 +59,9 @@ def prepare(scenario: Scenario) -> Prepared:
         _by_name(names, dict(scenario.initial_offset), "initial.offset"),
         _by_name(names, dict(scenario.initial_rate_offset), "initial.rate_offset"),
     )
+    for spec in (scenario.disturbance, scenario.noise):
+        if spec is not None:
+            spec.check_names(names)
     return Prepared(plant, nominal, reference, actuators, q0, v0)
 
 
@@ -82,7 +85,16 @@ def run_case(
         "case": {"label": case.label, **case.controller.describe()},
     }
     return simulate(
-        p.plant, controller, p.reference, p.actuators, scenario.simulation, p.q0, p.v0, meta
+        p.plant,
+        controller,
+        p.reference,
+        p.actuators,
+        scenario.simulation,
+        p.q0,
+        p.v0,
+        meta,
+        disturbance=scenario.disturbance,
+        noise=scenario.noise,
     )
 
 

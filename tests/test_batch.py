@@ -1,4 +1,4 @@
-"""Batched lockstep simulation: each case equals its single run, and no case depends on the batch."""
+"""Batched lockstep simulation: each case equals its single run and does not depend on the batch."""
 
 from __future__ import annotations
 
@@ -194,7 +194,7 @@ def test_saturated_paper_cases_agree_with_their_single_runs_where_measured(paper
 
 
 def test_a_diverging_case_is_dropped_and_the_others_go_on(paper):
-    """A case pushed past max_speed ends with simulate's error; the others equal their N = 1 runs."""
+    """A case pushed past max_speed gets simulate's error; the others equal their N = 1 runs."""
     robot, ref, limits = paper
     config = SimulationConfig(duration=0.4, max_speed=50.0)
     boom = BatchCase(

@@ -5,6 +5,7 @@
 - :mod:`.controller`: ``[controller]``, ``[[cases]]``;
 - :mod:`.plant`: ``[actuators]``, ``[plant]``, ``[nominal]``, ``[initial]``;
 - :mod:`.simulation`: ``[simulation]``, ``[metrics]``;
+- :mod:`.robustness`: ``[disturbance]``, ``[noise]``;
 - :mod:`.core`: the :class:`Scenario` they build, and :func:`load_scenario`.
 """
 

@@ -8,7 +8,8 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
 Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
-:mod:`.controller`, :mod:`.plant`, :mod:`.simulation`), all built on :class:`.table.Table`.
+:mod:`.controller`, :mod:`.plant`, :mod:`.simulation`, :mod:`.robustness`), all built on
+:class:`.table.Table`.
 """
 
 from __future__ import annotations
@@ -23,12 +24,14 @@ from typing import Any
 from ..actuators import TorqueSpeedLimit
 from ..errors import ScenarioFileError
 from ..robot import ModelVariant
+from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
 from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
 from .robot import read_ik, read_robot
+from .robustness import read_disturbance, read_noise
 from .simulation import read_metrics, read_simulation
 from .table import Table, jsonable
 
@@ -64,6 +67,8 @@ class Scenario:
     cases: tuple[CaseSpec, ...] = ()
     source: str = "<dict>"
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
+    disturbance: Disturbance | None = None
+    noise: MeasurementNoise | None = None
 
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
@@ -104,6 +109,8 @@ def scenario_from_dict(
     plant = read_variant(top.sub("plant"))
     nominal = read_variant(top.sub("nominal"))
     transient = read_metrics(top.sub("metrics"), simulation)
+    disturbance = read_disturbance(top.sub("disturbance"))
+    noise = read_noise(top.sub("noise"))
     cases = read_cases(top, controller)
     top.finish()
     return Scenario(
@@ -127,6 +134,8 @@ def scenario_from_dict(
         cases=cases,
         source=source,
         raw=data,
+        disturbance=disturbance,
+        noise=noise,
     )
 
 
