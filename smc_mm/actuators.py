@@ -10,6 +10,16 @@ with :math:`K_{i1}` the stall torque [N m] (or force [N]) and :math:`K_{i2}` the
 K_{21} = 6.45, K_{22} = 2.4`; its envelope reaches zero at 2.84 and 2.69 rad/s, above which
 no braking torque is left.  The speed :math:`\dot q_i` is the joint's Pinocchio velocity entry.
 
+From a URDF (:meth:`ActuatorLimits.from_urdf`, scenario ``kind = "urdf"``): the ``<limit
+effort>`` :math:`E_i` as a constant bound (``model = "constant"``, the default), or the DC-motor
+line of Eq. 23's shape through the URDF's numbers (``model = "dc_motor"``),
+
+.. math:: \bar\tau_i(\dot q_i) = \max\bigl(0,\; E_i (1 - |\dot q_i| / V_i)\bigr),
+
+i.e. stall :math:`K_{i1} = E_i` and slope :math:`K_{i2} = E_i / V_i` with :math:`V_i` the
+``<limit velocity>``.  A coordinate without a URDF effort (the base, or ``effort="0"``) stays
+unlimited; one without a velocity limit gets the constant bound.
+
 Plain numpy.
 """
 
@@ -22,7 +32,10 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["ActuatorLimits", "PAPER_ARM_LIMITS", "TorqueSpeedLimit"]
+__all__ = ["ACTUATOR_MODELS", "ActuatorLimits", "PAPER_ARM_LIMITS", "TorqueSpeedLimit", "UrdfLimit"]
+
+ACTUATOR_MODELS = ("constant", "dc_motor")
+"""How a URDF's effort and velocity limits become an envelope (see the module docs)."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +86,31 @@ class TorqueSpeedLimit:
         return {"kind": self.kind, "stall": stall, "slope": self.slope}
 
 
+@dataclass(frozen=True)
+class UrdfLimit:
+    """A limit to be read from the URDF once the robot is built (scenario ``kind = "urdf"``).
+
+    Attributes:
+        model: ``"constant"`` (|tau| <= effort) or ``"dc_motor"`` (effort (1 - |v| / velocity)).
+    """
+
+    model: str = "constant"
+
+    def __post_init__(self) -> None:
+        if self.model not in ACTUATOR_MODELS:
+            raise ConfigError(
+                f"unknown actuator model {self.model!r}; valid: {', '.join(ACTUATOR_MODELS)}"
+            )
+
+    def resolve(self, effort: float, velocity: float) -> TorqueSpeedLimit:
+        """The envelope from a URDF effort [N m or N] and velocity [rad/s or m/s] limit."""
+        if not (np.isfinite(effort) and effort > 0):
+            return TorqueSpeedLimit()
+        if self.model == "dc_motor" and np.isfinite(velocity) and velocity > 0:
+            return TorqueSpeedLimit(float(effort), float(effort) / float(velocity))
+        return TorqueSpeedLimit.constant(effort)
+
+
 PAPER_ARM_LIMITS = (TorqueSpeedLimit(34.67, 12.21), TorqueSpeedLimit(6.45, 2.4))
 """Eq. 23 with Table I's coefficients, for the arm's joints 1 and 2."""
 
@@ -112,6 +150,42 @@ class ActuatorLimits:
                 f"coordinates: {', '.join(names)}"
             )
         return cls([limits.get(n, TorqueSpeedLimit()) for n in names], names)
+
+    @classmethod
+    def from_urdf(
+        cls,
+        robot,
+        model: str = "constant",
+        overrides: Mapping[str, TorqueSpeedLimit | UrdfLimit] | None = None,
+    ) -> ActuatorLimits:
+        """Limits from a robot's URDF (``robot.joint_limits``), optionally overridden by name.
+
+        Args:
+            robot: A :class:`~smc_mm.robot.RobotModel` (or a
+                :class:`~smc_mm.robot.JointLimits`).
+            model: ``"constant"`` or ``"dc_motor"`` (see the module docs).
+            overrides: Limits by coordinate name that replace the URDF's.
+
+        Raises:
+            ConfigError: unknown model or coordinate name (the message lists the valid ones).
+        """
+        urdf = getattr(robot, "joint_limits", robot)
+        names = tuple(urdf.names)
+        default = UrdfLimit(model)
+        overrides = dict(overrides or {})
+        unknown = sorted(set(overrides) - set(names))
+        if unknown:
+            raise ConfigError(
+                f"actuator limit for unknown coordinate(s) {unknown}; "
+                f"coordinates: {', '.join(names)}"
+            )
+        out = []
+        for i, n in enumerate(names):
+            lim = overrides.get(n, default)
+            if isinstance(lim, UrdfLimit):
+                lim = lim.resolve(float(urdf.effort[i]), float(urdf.velocity[i]))
+            out.append(lim)
+        return cls(out, names)
 
     @classmethod
     def unlimited(cls, names: Sequence[str]) -> ActuatorLimits:

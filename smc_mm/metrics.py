@@ -19,11 +19,21 @@ All are computed from a :class:`~smc_mm.result.SimulationResult` (plain numpy).
   0 means at the limit at some instant.
 - **Saturated fraction** [-]: share of control steps with :math:`|\tau^{cmd}_i| > \bar\tau_i`.
 - **Control effort** [N m]: RMS of the applied torque per coordinate over the run.
+- **Velocity limit** [s]: time the joint spent above its URDF velocity limit :math:`V_i`,
+  :math:`T_c \cdot \#\{k : |\dot q_{i,k}| > V_i\}` over the run, and the peak ratio
+  :math:`\max_k |\dot q_{i,k}| / V_i` (0 without a limit).
+- **Position limits**: the largest excursion beyond the URDF's :math:`[q^-_i, q^+_i]`,
+  :math:`\max_k \max(q^-_i - q_{i,k},\; q_{i,k} - q^+_i,\; 0)` [rad or m], and the time
+  outside, :math:`T_c \cdot \#\{k : q_{i,k} \notin [q^-_i, q^+_i]\}` [s], over the run.
+
+The URDF limits come from ``result.metadata["joint_limits"]`` (written by
+:func:`~smc_mm.simulator.simulate`; a result without them counts as unlimited).  Lists are
+parallel to ``joint_names``; ``by_joint`` repeats every per-joint number keyed by joint name.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -53,10 +63,54 @@ class TrackingMetrics:
     saturation_margin: list[float]
     saturated_fraction: list[float]
     control_effort_rms: list[float]
+    velocity_limit: list[float | None] = field(default_factory=list)
+    time_above_velocity_limit_s: list[float] = field(default_factory=list)
+    peak_speed_ratio: list[float] = field(default_factory=list)
+    position_limit_excursion: list[float] = field(default_factory=list)
+    time_outside_position_limits_s: list[float] = field(default_factory=list)
+    by_joint: dict[str, dict] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """Plain JSON-friendly dictionary."""
         return asdict(self)
+
+    def limit_violations(self) -> list[str]:
+        """One short line per joint that left its URDF position range or speed limit."""
+        out = []
+        for j, name in enumerate(self.joint_names):
+            if self.time_above_velocity_limit_s[j] > 0:
+                out.append(
+                    f"{name} above its velocity limit {self.velocity_limit[j]:g} for "
+                    f"{self.time_above_velocity_limit_s[j]:.3f} s "
+                    f"(peak {self.peak_speed_ratio[j]:.2f} x)"
+                )
+            if self.time_outside_position_limits_s[j] > 0:
+                out.append(
+                    f"{name} outside its position limits by up to "
+                    f"{self.position_limit_excursion[j]:.3g} for "
+                    f"{self.time_outside_position_limits_s[j]:.3f} s"
+                )
+        return out
+
+
+def _limits(result: SimulationResult, names: list[str]) -> tuple[np.ndarray, ...]:
+    """(lower, upper, velocity) per named joint from the result's metadata (inf when absent)."""
+    meta = result.metadata.get("joint_limits") or {}
+    out = np.empty((3, len(names)))
+    for j, name in enumerate(names):
+        entry = meta.get(name) or {}
+        for row, key, none in (
+            (0, "lower", -np.inf),
+            (1, "upper", np.inf),
+            (2, "velocity", np.inf),
+        ):
+            x = entry.get(key)
+            out[row, j] = none if x is None else float(x)
+    return out[0], out[1], out[2]
+
+
+def _sample_period(t: np.ndarray) -> float:
+    return float((t[-1] - t[0]) / (len(t) - 1)) if len(t) > 1 else 0.0
 
 
 def _total_variation_rate(tau: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -108,6 +162,34 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
     margin = np.min(1.0 - ratio, axis=0) if len(t) else np.ones(len(arm))
     saturated = np.mean(np.abs(commanded) > limit, axis=0)
     effort = np.sqrt(np.mean(result.tau_applied**2, axis=0))
+
+    lower, upper, vlim = _limits(result, names)
+    dt = _sample_period(t)
+    speed = np.abs(np.asarray(result.v)[:, arm])
+    position = np.asarray(result.z)[:, arm]
+    above = speed > vlim
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak_ratio = np.where(np.isfinite(vlim), np.max(speed, axis=0, initial=0.0) / vlim, 0.0)
+    beyond = np.maximum(np.maximum(lower - position, position - upper), 0.0)
+    outside = beyond > 0
+    per_joint = {
+        "velocity_limit": [float(x) if np.isfinite(x) else None for x in vlim],
+        "time_above_velocity_limit_s": (above.sum(axis=0) * dt).tolist(),
+        "peak_speed_ratio": peak_ratio.tolist(),
+        "position_limit_excursion": np.max(beyond, axis=0, initial=0.0).tolist(),
+        "time_outside_position_limits_s": (outside.sum(axis=0) * dt).tolist(),
+    }
+    named = {
+        "rms_error": np.sqrt(np.mean(e[:, arm] ** 2, axis=0)).tolist(),
+        "max_error": np.max(e[:, arm], axis=0).tolist(),
+        "chattering_index": chat.tolist(),
+        "chattering_index_steady": chat_steady.tolist(),
+        "saturation_margin": np.clip(margin, 0.0, 1.0).tolist(),
+        "saturated_fraction": saturated.tolist(),
+        "control_effort_rms": effort[arm].tolist(),
+        **per_joint,
+    }
+    by_joint = {n: {key: vals[j] for key, vals in named.items()} for j, n in enumerate(names)}
     return TrackingMetrics(
         transient=float(transient),
         ee_rms_error_m=float(np.sqrt(np.mean(ee_err**2))),
@@ -121,4 +203,6 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
         saturation_margin=np.clip(margin, 0.0, 1.0).tolist(),
         saturated_fraction=saturated.tolist(),
         control_effort_rms=effort.tolist(),
+        **per_joint,
+        by_joint=by_joint,
     )

@@ -35,7 +35,7 @@ def case_slug(case: CaseSpec, index: int) -> str:
 
 
 def _scalar_or_list(x):
-    if isinstance(x, tuple):
+    if isinstance(x, (tuple, list)):
         return x[0] if len(set(x)) == 1 else list(x)
     return x
 
@@ -44,17 +44,18 @@ def case_record(case: CaseSpec, result: SimulationResult, transient: float) -> d
     """One entry of metrics.json: the case's gains and its metrics."""
     g = case.controller.gains
     rec: dict = {"label": case.label, "law": case.controller.law}
+    values = {k: _scalar_or_list(v) for k, v in case.controller.gain_values().items()}
     if isinstance(g, SmcGains):
         rec.update(
             {
-                "lambda": _scalar_or_list(g.lam),
-                "k": _scalar_or_list(g.k),
+                "lambda": values["lambda"],
+                "k": values["k"],
                 "switching": g.switching,
-                "boundary": _scalar_or_list(g.boundary),
+                "boundary": values["boundary"],
             }
         )
     else:
-        rec.update({"kp": _scalar_or_list(g.kp), "kd": _scalar_or_list(g.kd)})
+        rec.update({"kp": values["kp"], "kd": values["kd"]})
     rec.update(compute_metrics(result, transient).to_dict())
     return rec
 

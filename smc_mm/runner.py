@@ -13,6 +13,8 @@ from .reference import JointReference, joint_reference
 from .result import SimulationResult
 from .robot import RobotModel
 from .scenario import CaseSpec, ControllerSpec, Scenario
+from .scenario.by_name import resolve_by_name
+from .scenario.plant import resolve_actuators
 from .simulator import initial_state, simulate
 
 __all__ = ["Prepared", "make_controller", "prepare", "run_case", "run_cases"]
@@ -30,13 +32,15 @@ class Prepared:
     v0: np.ndarray
 
 
-def _by_name(names, values: dict[str, float], what: str) -> np.ndarray:
-    unknown = sorted(set(values) - set(names))
-    if unknown:
+def _by_name(names, values, what: str) -> np.ndarray:
+    """Offsets by name (``default`` for the rest, else 0) or a positional list of len(names)."""
+    arr = np.array(resolve_by_name(values, names, 0.0, what), dtype=float, ndmin=1)
+    if arr.shape != (len(names),):
         raise ConfigError(
-            f"{what} names unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}"
+            f"{what} must have {len(names)} numbers (coordinates: {', '.join(names)}), "
+            f"got {len(arr)}"
         )
-    return np.array([values.get(n, 0.0) for n in names], dtype=float)
+    return arr
 
 
 def prepare(scenario: Scenario) -> Prepared:
@@ -51,19 +55,20 @@ def prepare(scenario: Scenario) -> Prepared:
     reference = joint_reference(
         plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow
     )
-    actuators = ActuatorLimits.from_mapping(plant.coordinate_names, dict(scenario.actuators))
+    actuators = resolve_actuators(plant, scenario.actuators)
     names = plant.coordinate_names
     q0, v0 = initial_state(
         plant,
         reference,
-        _by_name(names, dict(scenario.initial_offset), "initial.offset"),
-        _by_name(names, dict(scenario.initial_rate_offset), "initial.rate_offset"),
+        _by_name(names, scenario.initial_offset, "initial.offset"),
+        _by_name(names, scenario.initial_rate_offset, "initial.rate_offset"),
     )
     return Prepared(plant, nominal, reference, actuators, q0, v0)
 
 
 def make_controller(spec: ControllerSpec, nominal: RobotModel) -> Controller:
-    """The controller of a spec, on the nominal model."""
+    """The controller of a spec, on the nominal model (gains by name resolved on its names)."""
+    spec = spec.resolved(nominal.coordinate_names)
     if spec.law == "smc":
         return SlidingModeController(nominal, spec.gains)
     if spec.law == "computed_torque":

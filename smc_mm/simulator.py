@@ -4,7 +4,9 @@ At each control instant :math:`t_k = k T_c` the controller reads the state and t
 sample and commands :math:`\tau_k`; the plant then integrates over :math:`[t_k, t_{k+1})` with
 :math:`\tau_k` held and clipped to the actuator envelope (see :mod:`smc_mm.integrators`).
 The loop stops with :class:`~smc_mm.errors.SimulationDivergedError` naming the time as soon as
-the state is non-finite or :math:`\|v\|` exceeds ``max_speed``.
+the state is non-finite, :math:`\|v\|` exceeds ``max_speed``, or a joint's speed exceeds
+``velocity_limit_factor`` times its URDF velocity limit (naming the joint, its speed and limit).
+Both checks run every 16 control steps; the first offending sample is then found in the record.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ class SimulationConfig:
         integrator: ``"semi_implicit_euler"`` (default) or ``"rk4"``.
         substeps: Plant integration steps per control period, >= 1.
         max_speed: Runaway threshold on the norm of the velocity vector [SI], > 0.
+        velocity_limit_factor: A run stops as diverged once a joint's speed exceeds this
+            multiple of its URDF velocity limit [-], > 0 (``inf`` disables the check).
     """
 
     duration: float = 10.0
@@ -47,6 +51,7 @@ class SimulationConfig:
     integrator: str = "semi_implicit_euler"
     substeps: int = 1
     max_speed: float = 1.0e3
+    velocity_limit_factor: float = 10.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -67,6 +72,10 @@ class SimulationConfig:
             raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
         if not self.max_speed > 0:
             raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")
+        if not self.velocity_limit_factor > 0:
+            raise ConfigError(
+                f"velocity_limit_factor must be > 0 (or inf), got {self.velocity_limit_factor!r}"
+            )
         if self.n_steps < 1:
             raise ConfigError(
                 f"duration {self.duration} s is shorter than one control period {self.dt} s"
@@ -172,6 +181,9 @@ def simulate(
     zr, zdr, zddr = rows
     h = config.dt
     vmax2 = config.max_speed**2
+    runaway = _Runaway(plant, config)
+    cap, capped = runaway.cap, runaway.capped
+    absolute, less = np.abs, np.less
     compute = controller.compute
     model, data = plant.model, stepper.data
     aba, integrate = pin.aba, pin.integrate
@@ -187,8 +199,8 @@ def simulate(
         v_append(v)
         if not k & 15:  # cheap runaway check every 16 steps; the exact time is found below
             vv = v.dot(v)
-            if not vv < vmax2:
-                _diverged(t, np.array(Qs), np.array(Vs), vmax2, config.max_speed)
+            if not vv < vmax2 or (capped and not less(absolute(v), cap).all()):
+                runaway.raise_at(t, np.array(Qs), np.array(Vs))
         tau = compute(q, v, zr[k], zdr[k], zddr[k])
         TAU[k] = tau
         if k == last:
@@ -204,8 +216,8 @@ def simulate(
     Q = np.array(Qs)
     V = np.array(Vs)
     vv = V[-1].dot(V[-1])
-    if not vv < vmax2:
-        _diverged(t, Q, V, vmax2, config.max_speed)
+    if not vv < vmax2 or (capped and not less(absolute(V[-1]), cap).all()):
+        runaway.raise_at(t, Q, V)
     if not np.all(np.isfinite(TAU)):
         bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
         raise SimulationDivergedError(
@@ -221,21 +233,39 @@ def simulate(
     return result
 
 
-def _diverged(t, Q, V, vmax2, max_speed):
-    """Raise at the first recorded sample whose state is non-finite or too fast."""
-    finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
-    with np.errstate(invalid="ignore", over="ignore"):
-        speed2 = np.einsum("ij,ij->i", V, V)
-    bad = ~finite | ~(speed2 < vmax2)
-    k = int(np.argmax(bad))
-    if not finite[k]:
+class _Runaway:
+    """The runaway thresholds of a run: max_speed on |v|, a multiple of each URDF speed limit."""
+
+    def __init__(self, plant: RobotModel, config: SimulationConfig) -> None:
+        self.max_speed = config.max_speed
+        self.factor = config.velocity_limit_factor
+        self.names = plant.coordinate_names
+        self.limit = np.asarray(plant.joint_limits.velocity, dtype=float)
+        with np.errstate(invalid="ignore"):
+            self.cap = self.factor * self.limit  # inf where the URDF gives no speed limit
+        self.capped = bool(np.any(np.isfinite(self.cap)))
+
+    def raise_at(self, t, Q, V):
+        """Raise at the first recorded sample whose state is non-finite or too fast."""
+        finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
+        with np.errstate(invalid="ignore", over="ignore"):
+            speed2 = np.einsum("ij,ij->i", V, V)
+            over = np.abs(V) >= self.cap
+        bad = ~finite | ~(speed2 < self.max_speed**2) | np.any(over, axis=1)
+        k = int(np.argmax(bad))
+        where = f"simulation diverged at t = {t[k]:.4f} s"
+        if not finite[k]:
+            raise SimulationDivergedError(f"{where}: state is not finite")
+        if over[k].any():
+            i = int(np.argmax(np.abs(V[k]) / self.cap))
+            raise SimulationDivergedError(
+                f"{where}: {self.names[i]} speed {abs(V[k, i]):.3g} exceeds "
+                f"{self.factor:g} x its URDF velocity limit {self.limit[i]:g} "
+                f"(velocity_limit_factor)"
+            )
         raise SimulationDivergedError(
-            f"simulation diverged at t = {t[k]:.4f} s: state is not finite"
+            f"{where}: |v| = {math.sqrt(speed2[k]):.3g} exceeds max_speed = {self.max_speed:g}"
         )
-    raise SimulationDivergedError(
-        f"simulation diverged at t = {t[k]:.4f} s: |v| = {math.sqrt(speed2[k]):.3g} exceeds "
-        f"max_speed = {max_speed:g}"
-    )
 
 
 def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata):
@@ -254,6 +284,7 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
         "robot": plant.describe(),
         "controller": controller.describe(),
         "actuators": actuators.describe(),
+        "joint_limits": plant.joint_limits.describe(),
         "simulation": asdict(config),
         "angular": cm.angular.tolist(),
         "versions": {"pinocchio": pin.__version__, "numpy": np.__version__},

@@ -33,7 +33,7 @@ def _malformed_urdf(d, tmp_path):
 
 
 def _no_limits(d):
-    d["actuators"] = {}
+    d["actuators"] = {"default": {"kind": "unlimited"}}
 
 
 def _diverging_low_rate(d, tmp_path):

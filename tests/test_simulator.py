@@ -48,7 +48,7 @@ def _paper_scenario(duration: float, limits: bool = True, sweep: bool = True, **
     data = copy.deepcopy(dict(load_scenario(PAPER_TOML).raw))
     data["simulation"]["duration"] = duration
     if not limits:
-        data["actuators"] = {}
+        data["actuators"] = {"default": {"kind": "unlimited"}}
     if not sweep:
         data["cases"] = []
     for name, value in sections.items():
@@ -170,7 +170,10 @@ def test_rk4_is_fourth_order_and_euler_first_order_while_the_base_turns(robot):
 # -- (d) divergence --------------------------------------------------------------------------
 def _divergent_run(robot, duration, max_speed=1.0e3):
     # lambda * Tc = 5 > 2: the sampled loop amplifies edot by about (1 - lambda Tc) = -4 a step.
-    cfg = SimulationConfig(duration=duration, control_rate=20.0, max_speed=max_speed)
+    # The joint-speed check (10 x the URDF's velocity limit) is off: this test is about |v|.
+    cfg = SimulationConfig(
+        duration=duration, control_rate=20.0, max_speed=max_speed, velocity_limit_factor=np.inf
+    )
     ref = _reference(robot, cfg)
     q0, v0 = initial_state(robot, ref, [0.0, 0.0, 0.0, 0.1, 0.1])
     ctrl = SlidingModeController(robot, SmcGains(100.0, 100.0, 0.05))

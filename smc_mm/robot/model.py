@@ -26,6 +26,7 @@ from ..errors import ConfigError, FrameError, UrdfError
 from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
 from .coordinates import CoordinateMap
+from .limits import JointLimits, joint_limits
 from .variant import ModelVariant
 
 __all__ = ["RobotModel"]
@@ -192,6 +193,11 @@ class RobotModel:
     def nv(self) -> int:
         """Velocity size (number of tracked and actuated coordinates)."""
         return self.model.nv
+
+    @property
+    def joint_limits(self) -> JointLimits:
+        """URDF position, velocity and effort limits per coordinate (see :mod:`.limits`)."""
+        return joint_limits(self.model, self.coordinate_names)
 
     @property
     def frame_names(self) -> tuple[str, ...]:

@@ -1,17 +1,34 @@
-"""Scenario sections ``[controller]`` and ``[[cases]]``: the control law and its gains."""
+"""Scenario sections ``[controller]`` and ``[[cases]]``: the control law and its gains.
+
+Each gain (``lambda``, ``k``, ``boundary``; ``kp``, ``kd``) is a number, a positional list (one
+per coordinate), or a table by coordinate name with an optional ``default``
+(``lambda = { torso_lift_joint = 20, default = 50 }``, see :mod:`.by_name`).  A table by name is
+kept in :attr:`ControllerSpec.named` and resolved against the robot's coordinates by
+:meth:`ControllerSpec.resolved` when the scenario is prepared; coordinates it neither names nor
+covers by ``default`` keep the value the gain would have without it (the ``[controller]`` value
+for a ``[[cases]]`` entry, else the law's default).  A ``[[cases]]`` table by name extends the
+``[controller]`` one.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 from ..controllers import PDGains, SmcGains
 from ..errors import ConfigError
+from .by_name import DEFAULT, read_named_numbers, resolve_by_name
 from .table import Table, checked
 
 __all__ = ["LAWS", "CaseSpec", "ControllerSpec", "default_label", "read_cases", "read_controller"]
 
 LAWS = ("computed_torque", "smc")
+
+_GAIN_FIELDS = {
+    "smc": {"lambda": "lam", "k": "k", "boundary": "boundary"},
+    "computed_torque": {"kp": "kp", "kd": "kd"},
+}
 
 
 @dataclass(frozen=True)
@@ -20,15 +37,52 @@ class ControllerSpec:
 
     Attributes:
         law: ``"smc"`` or ``"computed_torque"``.
-        gains: :class:`~smc_mm.controllers.SmcGains` or :class:`~smc_mm.controllers.PDGains`.
+        gains: :class:`~smc_mm.controllers.SmcGains` or :class:`~smc_mm.controllers.PDGains`;
+            a gain given by name holds its fallback here until :meth:`resolved`.
+        named: Gains given by coordinate name: scenario key (``"lambda"``) -> {name: value},
+            ``default`` included.
     """
 
     law: str
     gains: SmcGains | PDGains
+    named: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+
+    def gain_values(self) -> dict:
+        """Each gain by its scenario key: a number, a list, or the table by name as given."""
+        out = {}
+        for key, attr in _GAIN_FIELDS[self.law].items():
+            if key in self.named:
+                out[key] = dict(self.named[key])
+            else:
+                x = getattr(self.gains, attr)
+                out[key] = list(x) if isinstance(x, tuple) else x
+        return out
+
+    def resolved(self, names: Sequence[str]) -> ControllerSpec:
+        """The same spec with every gain by name turned into one value per coordinate.
+
+        Raises:
+            ConfigError: a name that is not one of ``names`` (the message lists them).
+        """
+        if not self.named:
+            return self
+        changes = {}
+        for key, attr in _GAIN_FIELDS[self.law].items():
+            if key in self.named:
+                fallback = getattr(self.gains, attr)
+                changes[attr] = resolve_by_name(
+                    self.named[key], names, fallback, f"controller.{key}"
+                )
+        return ControllerSpec(self.law, dataclasses.replace(self.gains, **changes))
 
     def describe(self) -> dict:
         """Plain data."""
-        return {"law": self.law, **dataclasses.asdict(self.gains)}
+        named = {
+            attr: dict(self.named[key])
+            for key, attr in _GAIN_FIELDS[self.law].items()
+            if key in self.named
+        }
+        return {"law": self.law, **dataclasses.asdict(self.gains), **named}
 
 
 @dataclass(frozen=True)
@@ -39,6 +93,20 @@ class CaseSpec:
     controller: ControllerSpec
 
 
+def _read_gain(tab: Table, key: str, inherited, inherited_named: Mapping | None, named: dict):
+    """A gain's value (the fallback for a table by name); records a table by name in ``named``."""
+    value = tab.get(key, (list, float, int, dict), None)
+    if value is None:
+        if inherited_named is not None:
+            named[key] = dict(inherited_named)
+        return inherited
+    if isinstance(value, dict):
+        table = {**(inherited_named or {}), **read_named_numbers(tab, key)}
+        named[key] = table
+        return table.get(DEFAULT, inherited)
+    return tab.floats(key)
+
+
 def read_controller(tab: Table, defaults: ControllerSpec | None) -> ControllerSpec:
     """A controller table; keys it leaves out come from ``defaults`` (same law) or the law's."""
     law = tab.get("law", str, defaults.law if defaults else "smc")
@@ -46,27 +114,24 @@ def read_controller(tab: Table, defaults: ControllerSpec | None) -> ControllerSp
         raise ConfigError(
             f"{tab.source}: {tab.key('law')} {law!r} unknown; valid: {', '.join(LAWS)}"
         )
-    base = defaults.gains if defaults is not None and defaults.law == law else None
+    same = defaults is not None and defaults.law == law
+    base = defaults.gains if same else (SmcGains() if law == "smc" else PDGains())
+    base_named = defaults.named if same else {}
+    named: dict[str, dict[str, float]] = {}
+    values = {
+        attr: _read_gain(tab, key, getattr(base, attr), base_named.get(key), named)
+        for key, attr in _GAIN_FIELDS[law].items()
+    }
     if law == "smc":
-        d = base if isinstance(base, SmcGains) else SmcGains()
-        gains = checked(
-            tab.source,
-            tab.path,
-            lambda: SmcGains(
-                lam=tab.floats("lambda", default=d.lam),
-                k=tab.floats("k", default=d.k),
-                boundary=tab.floats("boundary", default=d.boundary),
-                switching=tab.get("switching", str, d.switching),
-            ),
-        )
+        values["switching"] = tab.get("switching", str, base.switching)
+        build = SmcGains
     else:
-        d = base if isinstance(base, PDGains) else PDGains()
-        gains = checked(
-            tab.source,
-            tab.path,
-            lambda: PDGains(kp=tab.floats("kp", default=d.kp), kd=tab.floats("kd", default=d.kd)),
-        )
-    return ControllerSpec(law, gains)
+        build = PDGains
+    gains = checked(tab.source, tab.path, lambda: build(**values))
+    for key, table in named.items():  # every number of a table by name is a valid gain too
+        attr = _GAIN_FIELDS[law][key]
+        checked(tab.source, tab.path, lambda: build(**{**values, attr: tuple(table.values())}))
+    return ControllerSpec(law, gains, named)
 
 
 def read_cases(top: Table, controller: ControllerSpec) -> tuple[CaseSpec, ...]:
@@ -83,13 +148,14 @@ def read_cases(top: Table, controller: ControllerSpec) -> tuple[CaseSpec, ...]:
 
 def default_label(spec: ControllerSpec) -> str:
     """A case label from its gains, e.g. ``"lambda=50, k=10"``."""
-    g = spec.gains
-    if isinstance(g, SmcGains):
-        return f"lambda={_fmt(g.lam)}, k={_fmt(g.k)}"
-    return f"kp={_fmt(g.kp)}, kd={_fmt(g.kd)}"
+    v = spec.gain_values()
+    keys = ("lambda", "k") if spec.law == "smc" else ("kp", "kd")
+    return ", ".join(f"{key}={_fmt(v[key])}" for key in keys)
 
 
 def _fmt(x) -> str:
-    if isinstance(x, tuple):
+    if isinstance(x, Mapping):
+        return "{" + ", ".join(f"{n}={v:g}" for n, v in x.items()) + "}"
+    if isinstance(x, (tuple, list)):
         return "[" + ", ".join(f"{v:g}" for v in x) + "]"
     return f"{x:g}"

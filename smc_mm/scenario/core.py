@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..actuators import TorqueSpeedLimit
+from ..actuators import TorqueSpeedLimit, UrdfLimit
 from ..errors import ScenarioFileError
 from ..robot import ModelVariant
 from ..simulator import SimulationConfig
@@ -54,9 +54,9 @@ class Scenario:
     ik: str
     elbow: str
     controller: ControllerSpec
-    actuators: Mapping[str, TorqueSpeedLimit]
-    initial_offset: Mapping[str, float]
-    initial_rate_offset: Mapping[str, float]
+    actuators: Mapping[str, TorqueSpeedLimit | UrdfLimit]
+    initial_offset: Mapping[str, float] | tuple[float, ...]
+    initial_rate_offset: Mapping[str, float] | tuple[float, ...]
     simulation: SimulationConfig
     plant: ModelVariant
     nominal: ModelVariant

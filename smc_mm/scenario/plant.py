@@ -1,19 +1,46 @@
-"""Scenario sections ``[actuators]``, ``[plant]``, ``[nominal]`` and ``[initial]``."""
+"""Scenario sections ``[actuators]``, ``[plant]``, ``[nominal]`` and ``[initial]``.
+
+``[actuators]`` names coordinates (``joint_1 = { kind = "torque_speed", stall = 34.67, slope =
+12.21 }``); kinds are ``torque_speed`` (stall, slope), ``constant`` (max), ``unlimited`` and
+``urdf`` (the URDF's effort, ``model = "constant"`` or ``"dc_motor"``, see
+:mod:`smc_mm.actuators`).  A joint not named gets the ``default`` entry, which is
+``{ kind = "urdf" }`` unless given: the URDF's effort limits hold unless a scenario asks for
+something else (``default = { kind = "unlimited" }``).  Base coordinates not named stay unlimited.
+"""
 
 from __future__ import annotations
 
-from ..actuators import TorqueSpeedLimit
+from collections.abc import Mapping
+
+from ..actuators import ACTUATOR_MODELS, ActuatorLimits, TorqueSpeedLimit, UrdfLimit
 from ..errors import ConfigError
 from ..robot import ModelVariant
 from .table import Table, checked
 
-__all__ = ["read_actuators", "read_initial", "read_offsets", "read_variant"]
+__all__ = [
+    "ACTUATOR_KINDS",
+    "read_actuators",
+    "read_initial",
+    "read_offsets",
+    "read_variant",
+    "resolve_actuators",
+]
+
+ACTUATOR_KINDS = ("constant", "torque_speed", "unlimited", "urdf")
 
 
-def read_limit(tab: Table) -> TorqueSpeedLimit:
-    """One actuator table: ``kind`` = torque_speed (stall, slope), constant (max) or unlimited."""
+def read_limit(tab: Table) -> TorqueSpeedLimit | UrdfLimit:
+    """One actuator table: ``kind`` = torque_speed, constant, unlimited or urdf."""
     kind = tab.get("kind", str, "torque_speed")
-    if kind == "unlimited":
+    if kind == "urdf":
+        model = tab.get("model", str, "constant")
+        if model not in ACTUATOR_MODELS:
+            raise ConfigError(
+                f"{tab.source}: {tab.key('model')} {model!r} unknown; "
+                f"valid: {', '.join(ACTUATOR_MODELS)}"
+            )
+        lim = UrdfLimit(model)
+    elif kind == "unlimited":
         lim = TorqueSpeedLimit()
     elif kind == "constant":
         lim = checked(
@@ -27,18 +54,31 @@ def read_limit(tab: Table) -> TorqueSpeedLimit:
         )
     else:
         raise ConfigError(
-            f"{tab.source}: {tab.key('kind')} {kind!r} unknown; "
-            "valid: constant, torque_speed, unlimited"
+            f"{tab.source}: {tab.key('kind')} {kind!r} unknown; valid: {', '.join(ACTUATOR_KINDS)}"
         )
     tab.finish()
     return lim
 
 
-def read_actuators(tab: Table) -> dict[str, TorqueSpeedLimit]:
-    """``[actuators.<coordinate>]`` tables, by coordinate name."""
+def read_actuators(tab: Table) -> dict[str, TorqueSpeedLimit | UrdfLimit]:
+    """``[actuators.<coordinate>]`` tables by coordinate name, and the ``default`` entry."""
     out = {n: read_limit(tab.sub(n)) for n in list(tab.data)}
     tab.finish()
     return out
+
+
+def resolve_actuators(robot, spec: Mapping[str, TorqueSpeedLimit | UrdfLimit]) -> ActuatorLimits:
+    """The limits of ``[actuators]`` on a built robot (URDF limits where not named).
+
+    Raises:
+        ConfigError: a name that is not a coordinate of the robot (the message lists them).
+    """
+    named = dict(spec)
+    default = named.pop("default", UrdfLimit())
+    base = {robot.coordinate_names[i] for i in robot.base_v_index}
+    overrides = {n: default for n in robot.coordinate_names if n not in base}
+    overrides.update(named)
+    return ActuatorLimits.from_urdf(robot, overrides=overrides)
 
 
 def read_variant(tab: Table) -> ModelVariant:
@@ -72,9 +112,17 @@ def read_offsets(tab: Table) -> dict[str, float]:
     return out
 
 
-def read_initial(tab: Table) -> tuple[dict[str, float], dict[str, float]]:
-    """``[initial]``: ``offset`` and ``rate_offset`` tables by coordinate name."""
-    offset = read_offsets(tab.sub("offset"))
-    rate = read_offsets(tab.sub("rate_offset"))
+def _read_offset(tab: Table, name: str):
+    """A table of numbers by coordinate name (``default`` allowed), or a positional list."""
+    value = tab.get(name, (dict, list), {})
+    if isinstance(value, list):
+        return tab.floats(name)
+    return read_offsets(tab.sub(name))
+
+
+def read_initial(tab: Table):
+    """``[initial]``: ``offset`` and ``rate_offset``, by coordinate name or positional lists."""
+    offset = _read_offset(tab, "offset")
+    rate = _read_offset(tab, "rate_offset")
     tab.finish()
     return offset, rate
