@@ -33,6 +33,7 @@ parallel to ``joint_names``; ``by_joint`` repeats every per-joint number keyed b
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -40,7 +41,7 @@ import numpy as np
 from .errors import ConfigError
 from .result import SimulationResult
 
-__all__ = ["TrackingMetrics", "compute_metrics"]
+__all__ = ["TrackingMetrics", "compute_metrics", "limit_violations"]
 
 
 @dataclass(frozen=True)
@@ -75,22 +76,28 @@ class TrackingMetrics:
         return asdict(self)
 
     def limit_violations(self) -> list[str]:
-        """One short line per joint that left its URDF position range or speed limit."""
-        out = []
-        for j, name in enumerate(self.joint_names):
-            if self.time_above_velocity_limit_s[j] > 0:
-                out.append(
-                    f"{name} above its velocity limit {self.velocity_limit[j]:g} for "
-                    f"{self.time_above_velocity_limit_s[j]:.3f} s "
-                    f"(peak {self.peak_speed_ratio[j]:.2f} x)"
-                )
-            if self.time_outside_position_limits_s[j] > 0:
-                out.append(
-                    f"{name} outside its position limits by up to "
-                    f"{self.position_limit_excursion[j]:.3g} for "
-                    f"{self.time_outside_position_limits_s[j]:.3f} s"
-                )
-        return out
+        """One short line per joint that left its URDF position range or exceeded its speed."""
+        return limit_violations(self.to_dict())
+
+
+def limit_violations(record: Mapping) -> list[str]:
+    """The limit lines of a metrics record (a :meth:`TrackingMetrics.to_dict` or metrics.json)."""
+    out = []
+    names = record.get("joint_names", [])
+    for j, name in enumerate(names):
+        above = (record.get("time_above_velocity_limit_s") or [0.0] * len(names))[j]
+        outside = (record.get("time_outside_position_limits_s") or [0.0] * len(names))[j]
+        if above > 0:
+            out.append(
+                f"{name} above its velocity limit {record['velocity_limit'][j]:g} for "
+                f"{above:.3f} s (peak {record['peak_speed_ratio'][j]:.2f} x)"
+            )
+        if outside > 0:
+            out.append(
+                f"{name} outside its position limits by up to "
+                f"{record['position_limit_excursion'][j]:.3g} for {outside:.3f} s"
+            )
+    return out
 
 
 def _limits(result: SimulationResult, names: list[str]) -> tuple[np.ndarray, ...]:

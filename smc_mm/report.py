@@ -21,11 +21,18 @@ from pathlib import Path
 
 from .atomic import write_text_atomic
 from .controllers import SmcGains
-from .metrics import compute_metrics
+from .metrics import compute_metrics, limit_violations
 from .result import SimulationResult
 from .scenario import CaseSpec, Scenario
 
-__all__ = ["case_record", "case_slug", "format_table", "write_report"]
+__all__ = [
+    "TABLE_JOINTS",
+    "case_record",
+    "case_slug",
+    "format_table",
+    "table_joints",
+    "write_report",
+]
 
 
 def case_slug(case: CaseSpec, index: int) -> str:
@@ -60,27 +67,72 @@ def case_record(case: CaseSpec, result: SimulationResult, transient: float) -> d
     return rec
 
 
-def format_table(records: Sequence[dict]) -> str:
-    """A fixed-width results table (errors in mm, chattering, margins, saturated share in %)."""
-    head = (
-        f"{'case':<22} {'ee RMS':>9} {'ee max':>9} {'chat j1':>8} {'chat j2':>8} "
-        f"{'margin j1':>9} {'margin j2':>9} {'sat% j1':>8} {'sat% j2':>8}"
+TABLE_JOINTS = 3
+"""At most this many joints get columns in :func:`format_table`; with more, the worst are shown."""
+
+
+def table_joints(records: Sequence[dict], limit: int = TABLE_JOINTS) -> tuple[list[int], str]:
+    """Indices (into ``joint_names``) of the joints the table shows, and a note when it picks.
+
+    All joints when there are at most ``limit``; otherwise the ``limit`` worst over all cases,
+    by saturated share, then chattering index (in the robot's order in the table).
+    """
+    names = list(records[0].get("joint_names", [])) if records else []
+    n = len(names)
+    if n <= limit:
+        return list(range(n)), ""
+
+    def worst(key: str, j: int) -> float:
+        return max(float(r[key][j]) for r in records)
+
+    score = sorted(
+        range(n),
+        key=lambda j: (-worst("saturated_fraction", j), -worst("chattering_index", j), j),
     )
-    units = (
-        f"{'':<22} {'[mm]':>9} {'[mm]':>9} {'[-]':>8} {'[-]':>8} {'[-]':>9} {'[-]':>9} "
-        f"{'':>8} {'':>8}"
+    shown = sorted(score[:limit])
+    note = (
+        f"showing {limit} of {n} joints (the worst by saturated share, then chattering): "
+        f"{', '.join(names[j] for j in shown)}; all joints are in metrics.json"
     )
-    lines = [head, units, "-" * len(head)]
+    return shown, note
+
+
+def format_table(records: Sequence[dict], limit: int = TABLE_JOINTS) -> str:
+    """A fixed-width results table of the case records, joints named.
+
+    Columns: ee RMS and max error [mm], then chattering index, saturation margin and saturated
+    share [%] per joint.  With more than ``limit`` joints a first line says which are shown
+    (:func:`table_joints`); one line per URDF limit a case violated follows the table.
+    """
+    shown, note = table_joints(records, limit)
+    names = [records[0]["joint_names"][j] for j in shown] if records else []
+    # Columns wide enough for the joint names and for each group's title over them.
+    w = max([8, *(len(n) for n in names)])
+    if names:
+        w = max(w, -(-(len("saturated [%]") + 2 - len(names)) // len(names)))
+    groups = (
+        ("chattering [-]", "chattering_index", lambda x: f"{x:>{w}.3g}"),
+        ("margin [-]", "saturation_margin", lambda x: f"{x:>{w}.3f}"),
+        ("saturated [%]", "saturated_fraction", lambda x: f"{100 * x:>{w}.2f}"),
+    )
+    span = len(names) * (w + 1) - 1
+    lead = f"{'':<22} {'':>9} {'':>9}"
+    top = lead + "".join(f" {title:^{span}}" for title, _, _ in groups) if names else ""
+    head = f"{'case':<22} {'ee RMS':>9} {'ee max':>9}" + "".join(
+        f" {n:>{w}}" for _ in groups for n in names
+    )
+    units = f"{'':<22} {'[mm]':>9} {'[mm]':>9}"
+    lines = ([note] if note else []) + ([top.rstrip()] if top.strip() else [])
+    lines += [head, units, "-" * len(head)]
+    violations = []
     for r in records:
-        ch = list(r["chattering_index"]) + [float("nan")] * 2
-        mg = list(r["saturation_margin"]) + [float("nan")] * 2
-        sf = list(r["saturated_fraction"]) + [float("nan")] * 2
+        cells = "".join(" " + fmt(float(r[key][j])) for _, key, fmt in groups for j in shown)
         lines.append(
-            f"{r['label']:<22} {1e3 * r['ee_rms_error_m']:>9.4f} {1e3 * r['ee_max_error_m']:>9.4f} "
-            f"{ch[0]:>8.3g} {ch[1]:>8.3g} {mg[0]:>9.3f} {mg[1]:>9.3f} "
-            f"{100 * sf[0]:>8.2f} {100 * sf[1]:>8.2f}"
+            f"{r['label']:<22} {1e3 * r['ee_rms_error_m']:>9.4f} "
+            f"{1e3 * r['ee_max_error_m']:>9.4f}{cells}"
         )
-    return "\n".join(lines)
+        violations += [f"limits ({r['label']}): {line}" for line in limit_violations(r)]
+    return "\n".join(lines + violations)
 
 
 def write_report(

@@ -10,6 +10,10 @@ r"""Figures of one simulation run, after the paper's Figs. 5-16.
 Each takes a :class:`~smc_mm.result.SimulationResult` (and optionally the axes or figure to draw
 into) and returns the figure; none calls ``show()``.  Arm joints are taken to be revolute
 (angles [rad], torques [N m]).
+
+Many joints stay readable: up to 4 panels stack in one column as for the paper's arm; more fill
+a grid of up to 3 columns and 4 rows, so no figure exceeds about 15 x 9 in; beyond
+:data:`PANELS_PER_PAGE` panels, :func:`plot_case` makes pages (``torques``, ``torques_2``, ...).
 """
 
 from __future__ import annotations
@@ -19,7 +23,18 @@ import numpy as np
 from ..errors import ConfigError
 from .style import ACTUAL, COMMANDED, LIMIT, REFERENCE, case_label, joint_label, new_figure
 
-__all__ = ["plot_angles", "plot_case", "plot_errors", "plot_paths", "plot_torques"]
+__all__ = [
+    "PANELS_PER_PAGE",
+    "panel_pages",
+    "plot_angles",
+    "plot_case",
+    "plot_errors",
+    "plot_paths",
+    "plot_torques",
+]
+
+PANELS_PER_PAGE = 12
+"""Panels (joints) per torque or angle figure; more go to further pages."""
 
 _EE_COLOR = "tab:blue"
 _BASE_COLOR = "tab:orange"
@@ -35,6 +50,42 @@ def _arm_index(result) -> np.ndarray:
 def _name(result, i: int) -> str:
     names = tuple(result.coordinate_names)
     return joint_label(names[i]) if i < len(names) else f"coordinate {i}"
+
+
+def _grid(n: int) -> tuple[int, int]:
+    """(rows, columns) for n panels: one column up to 4, then up to 3 columns of <= 4 rows."""
+    if n <= 4:
+        return max(n, 1), 1
+    ncols = min(3, -(-n // 4))
+    return -(-n // ncols), ncols
+
+
+def _grid_figure(fig, n: int, row_height: float):
+    """A figure of n panels in :func:`_grid`'s layout; returns (fig, flat list of used axes)."""
+    nrows, ncols = _grid(n)
+    if ncols == 1:
+        figsize = (7.5, 1.0 + row_height * nrows)
+    else:
+        figsize = (5.0 * ncols, 1.0 + 2.0 * nrows)
+    fig, axes = new_figure(fig, nrows, ncols, figsize=figsize, sharex=True)
+    flat = [axes[r, c] for c in range(ncols) for r in range(nrows)]  # down each column
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    used = flat[:n]
+    for c in range(ncols):  # time label under the lowest used panel of each column
+        column = [ax for i, ax in enumerate(used) if i // nrows == c]
+        if column:
+            column[-1].set_xlabel("time [s]")
+            column[-1].xaxis.set_tick_params(labelbottom=True)
+    return fig, used
+
+
+def panel_pages(n: int, per_page: int = PANELS_PER_PAGE) -> list[range]:
+    """Split n panels into pages of at most ``per_page``, as even as possible."""
+    pages = max(1, -(-n // per_page))
+    size, extra = divmod(n, pages)  # the first ``extra`` pages take one panel more
+    starts = [p * size + min(p, extra) for p in range(pages + 1)]
+    return [range(a, b) for a, b in zip(starts, starts[1:])]
 
 
 def _has_moving_base(result) -> bool:
@@ -123,7 +174,7 @@ def plot_paths(result, ax=None, *, title: str | None = None):
     return fig
 
 
-def plot_torques(result, fig=None, *, title: str | None = None):
+def plot_torques(result, fig=None, *, title: str | None = None, joints=None):
     r"""Arm joint torques [N m] vs time, with the limit envelope :math:`\pm\tau_{max}` dotted.
 
     One subplot per arm joint.  The applied torque is solid; the commanded torque is drawn
@@ -135,17 +186,20 @@ def plot_torques(result, fig=None, *, title: str | None = None):
         result: The run.
         fig: Figure (or SubFigure) to draw into, cleared first; ``None`` makes a new one.
         title: Appended to the figure title (``None``: the gains in the metadata, if any).
+        joints: Positions in the arm's joint list to draw (default: all; see
+            :func:`panel_pages`).
 
     Raises:
         ConfigError: the result has no arm joints.
 
     """
     arm = _arm_index(result)
-    fig, axes = new_figure(fig, len(arm), 1, figsize=(7.5, 1.0 + 2.3 * len(arm)), sharex=True)
+    if joints is not None:
+        arm = arm[list(joints)]
+    fig, panels = _grid_figure(fig, len(arm), 2.3)
     t = np.asarray(result.t)
     clipped = False
-    for row, j in enumerate(arm):
-        ax = axes[row, 0]
+    for ax, j in zip(panels, arm):
         cmd, app = np.asarray(result.tau_cmd)[:, j], np.asarray(result.tau_applied)[:, j]
         lim = np.asarray(result.tau_limit, dtype=float)[:, j]
         differs = not np.allclose(cmd, app, rtol=1e-9, atol=1e-9, equal_nan=True)
@@ -164,8 +218,7 @@ def plot_torques(result, fig=None, *, title: str | None = None):
             clipped = True
         ax.set_ylabel(f"{_name(result, j)}\ntorque [N m]")
         ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time [s]")
-    handles, labels = _unique_legend(axes.ravel())
+    handles, labels = _unique_legend(panels)
     if clipped:
         labels = [lab + " (cut to view)" if lab == "commanded" else lab for lab in labels]
     fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), frameon=False)
@@ -173,7 +226,7 @@ def plot_torques(result, fig=None, *, title: str | None = None):
     return fig
 
 
-def plot_angles(result, fig=None, *, title: str | None = None):
+def plot_angles(result, fig=None, *, title: str | None = None, rows=None):
     """Plot base heading and arm joint angles [rad] vs time: actual solid, reference dashed.
 
     The heading (and any coordinate marked angular in ``metadata["angular"]``) is unwrapped so
@@ -183,10 +236,29 @@ def plot_angles(result, fig=None, *, title: str | None = None):
         result: The run.
         fig: Figure (or SubFigure) to draw into, cleared first; ``None`` makes a new one.
         title: Appended to the figure title (``None``: the gains in the metadata, if any).
+        rows: Positions in the list of panels (heading first, then the arm joints) to draw
+            (default: all; see :func:`panel_pages`).
 
     """
-    arm = _arm_index(result)
     t = np.asarray(result.t)
+    panels = _angle_rows(result)
+    if rows is not None:
+        panels = [panels[i] for i in rows]
+    fig, axes = _grid_figure(fig, len(panels), 2.0)
+    for ax, (name, actual, ref) in zip(axes, panels):
+        ax.plot(t, actual, color=_EE_COLOR, label="actual", gid="actual", **ACTUAL)
+        ax.plot(t, ref, label="reference", gid="reference", **REFERENCE)
+        ax.set_ylabel(f"{name}\nangle [rad]")
+        ax.grid(alpha=0.3)
+    handles, labels = _unique_legend(axes)
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
+    fig.suptitle(_titled("Base heading and joint angles", title, result))
+    return fig
+
+
+def _angle_rows(result) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(label, actual, reference) of the heading (moving base) and each arm joint."""
+    arm = _arm_index(result)
     ang = _angular_mask(result)
     rows: list[tuple[str, np.ndarray, np.ndarray]] = []
     if _has_moving_base(result):
@@ -196,18 +268,7 @@ def plot_angles(result, fig=None, *, title: str | None = None):
         if ang[j]:
             a, r = _continuous(a, r)
         rows.append((_name(result, j), a, r))
-    fig, axes = new_figure(fig, len(rows), 1, figsize=(7.5, 1.0 + 2.0 * len(rows)), sharex=True)
-    for row, (name, actual, ref) in enumerate(rows):
-        ax = axes[row, 0]
-        ax.plot(t, actual, color=_EE_COLOR, label="actual", gid="actual", **ACTUAL)
-        ax.plot(t, ref, label="reference", gid="reference", **REFERENCE)
-        ax.set_ylabel(f"{name}\nangle [rad]")
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time [s]")
-    handles, labels = _unique_legend(axes.ravel())
-    fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
-    fig.suptitle(_titled("Base heading and joint angles", title, result))
-    return fig
+    return rows
 
 
 def plot_errors(result, fig=None, *, title: str | None = None):
@@ -254,7 +315,8 @@ def plot_errors(result, fig=None, *, title: str | None = None):
                 ax.semilogy(t, np.abs(s[:, i]), linewidth=1.0, label=_name(result, i), gid=f"s{i}")
             _floor_log_axis(ax, s[:, idx])
             ax.grid(alpha=0.3)
-            ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+            ncol = -(-len(idx) // 10)  # at most 10 names per legend column
+            ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False, ncol=ncol)
         ax.set_ylabel(ylabel)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(_titled("Tracking error and sliding variables", title, result))
@@ -264,22 +326,27 @@ def plot_errors(result, fig=None, *, title: str | None = None):
 def plot_case(result, title: str | None = None) -> dict:
     """Draw the four figures of one run: ``{"paths", "torques", "angles", "errors"}``.
 
+    With more than :data:`PANELS_PER_PAGE` joints the torques and angles continue on pages
+    ``torques_2``, ``angles_2``, ... (the first page keeps the plain name).
+
     Args:
         result: The run.
         title: Appended to every figure title; default: the gains from
             ``metadata["controller"]`` (``"(λ=50, k=10)"``) when it holds ``lambda`` and ``k``.
 
     """
-    makers = {
-        "paths": plot_paths,
-        "torques": plot_torques,
-        "angles": plot_angles,
-        "errors": plot_errors,
-    }
+    n_arm = len(_arm_index(result))
+    n_angles = n_arm + int(_has_moving_base(result))
+    makers: list = [("paths", plot_paths, {})]
+    for i, page in enumerate(panel_pages(n_arm)):
+        makers.append((f"torques_{i + 1}" if i else "torques", plot_torques, {"joints": page}))
+    for i, page in enumerate(panel_pages(n_angles)):
+        makers.append((f"angles_{i + 1}" if i else "angles", plot_angles, {"rows": page}))
+    makers.append(("errors", plot_errors, {}))
     figs: dict = {}
     try:
-        for name, make in makers.items():
-            figs[name] = make(result, title=title)
+        for name, make, kw in makers:
+            figs[name] = make(result, title=title, **kw)
     except BaseException:
         import matplotlib.pyplot as plt
 

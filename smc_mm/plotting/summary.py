@@ -191,7 +191,8 @@ def plot_summary(
         ax.set_xticks(x, [_tick(lab) for lab in labels])
         ax.grid(axis="y", alpha=0.3)
     handles, names = axes["chatter"].get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside upper right", ncol=len(names), frameon=False)
+    ncol = min(len(names), 8)  # many joints: the legend wraps instead of running off
+    fig.legend(handles, names, loc="outside upper right", ncol=ncol, frameon=False)
 
     if results:
         _torque_panel(axes["torque"], results, labels, window)
