@@ -10,8 +10,9 @@ and measurement noise; they share the robot, the reference, the actuator limits 
 Per control step: the measured states of all lanes go through the vectorised law
 (:mod:`smc_mm.batch_lanes`), the nominal RNEA and the plant's ABA run as Pinocchio's batched
 calls per model variant, and :class:`~smc_mm.robot.batch_manifold.BatchIntegrator` moves every
-configuration on the manifold.  A case whose state turns non-finite or exceeds ``max_speed`` is
-dropped from the lockstep at that sample; the others go on.
+configuration on the manifold.  A case whose state turns non-finite, exceeds ``max_speed`` or
+runs a joint past ``velocity_limit_factor`` times its URDF speed limit is dropped from the
+lockstep at that sample (with the error ``simulate`` raises for it); the others go on.
 
 Agreement with :func:`~smc_mm.simulator.simulate`: the float operations of a case are those of
 the single run in the same order, except that numpy's ``arctan``/``arctan2``/``sin``/``cos``
@@ -38,7 +39,7 @@ from .integrators import advance, semi_implicit_euler
 from .robot import ModelVariant, RobotModel
 from .robot.batch_manifold import BatchIntegrator
 from .robustness import Disturbance, MeasurementNoise
-from .simulator import SimulationConfig, _assemble, _check_reference, _diverged, initial_state
+from .simulator import SimulationConfig, _assemble, _check_reference, _Runaway, initial_state
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -214,14 +215,14 @@ def simulate_batch(
     loop_s = time.perf_counter() - wall
 
     out: list = []
-    vmax2 = config.max_speed**2
+    runaway = _Runaway(robot, config)
     for i, c in enumerate(cases):
         Q, V, TAU = Qh[i].copy(), Vh[i].copy(), Th[i].copy()  # no view pins the batch
         outcome: Any
         if i in stopped:
             k = stopped[i]
             try:
-                _diverged(t[: k + 1], Q[: k + 1], V[: k + 1], vmax2, config.max_speed)
+                runaway.raise_at(t[: k + 1], Q[: k + 1], V[: k + 1])
             except SimulationDivergedError as exc:
                 outcome = exc
         elif not np.all(np.isfinite(TAU)):
@@ -265,6 +266,8 @@ def _lockstep(
     zdd_ref = np.asarray(reference.zdd, dtype=float)
     h = config.dt
     vmax2 = config.max_speed**2
+    runaway = _Runaway(robot, config)
+    cap = runaway.cap if runaway.capped else None
     euler = config.integrator == "semi_implicit_euler"
     active = list(range(len(cases)))
     q, v = q0, v0
@@ -288,6 +291,8 @@ def _lockstep(
         Vh[sel, k] = v
         with np.errstate(invalid="ignore", over="ignore"):
             bad = ~(np.einsum("ij,ij->i", v, v) < vmax2)
+            if cap is not None:
+                bad |= ~(np.abs(v) < cap).all(axis=1)
         if bad.any():  # drop the runaway lanes from the lockstep
             keep = ~bad
             for lane in np.flatnonzero(bad).tolist():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -193,10 +195,20 @@ def test_saturated_paper_cases_agree_with_their_single_runs_where_measured(paper
         np.testing.assert_allclose(res.v[:n], truth.v[:n], rtol=0, atol=1e-9)
 
 
-def test_a_diverging_case_is_dropped_and_the_others_go_on(paper):
-    """A case pushed past max_speed gets simulate's error; the others equal their N = 1 runs."""
+@pytest.mark.parametrize(
+    ("config", "reason"),
+    [
+        (
+            SimulationConfig(duration=0.4, max_speed=50.0, velocity_limit_factor=math.inf),
+            "exceeds max_speed = 50",
+        ),
+        (SimulationConfig(duration=0.4), "exceeds 10 x its URDF velocity limit 2.6875"),
+    ],
+    ids=["max_speed", "joint_speed_limit"],
+)
+def test_a_diverging_case_is_dropped_and_the_others_go_on(paper, config, reason):
+    """A runaway case gets simulate's error (same time, same words); the others equal N = 1 runs."""
     robot, ref, limits = paper
-    config = SimulationConfig(duration=0.4, max_speed=50.0)
     boom = BatchCase(
         "smc",
         SmcGains(50.0, 10.0),
@@ -209,7 +221,7 @@ def test_a_diverging_case_is_dropped_and_the_others_go_on(paper):
     with pytest.raises(SimulationDivergedError) as single_error:
         single(robot, ref, limits, config, boom)
     assert str(batch[1]) == str(single_error.value)
-    assert "exceeds max_speed = 50" in str(batch[1])
+    assert reason in str(batch[1])
     for i in (0, 2, 3):
         assert_bitwise(batch[i], simulate_batch(robot, ref, limits, config, [cases[i]])[0])
 
