@@ -4,7 +4,14 @@ At each control instant :math:`t_k = k T_c` the controller reads the state and t
 sample and commands :math:`\tau_k`; the plant then integrates over :math:`[t_k, t_{k+1})` with
 :math:`\tau_k` held and clipped to the actuator envelope (see :mod:`smc_mm.integrators`).
 The loop stops with :class:`~smc_mm.errors.SimulationDivergedError` naming the time as soon as
-the state is non-finite or :math:`\|v\|` exceeds ``max_speed``.
+the state is non-finite, :math:`\|v\|` exceeds ``max_speed``, or a joint's speed exceeds
+``velocity_limit_factor`` times its URDF velocity limit (naming the joint, its speed and limit).
+Both checks run every 16 control steps; the first offending sample is then found in the record.
+
+Optional robustness inputs (:mod:`smc_mm.robustness`): a matched disturbance torque added to
+the actuators' output, and measurement noise on the state the controller reads.  Both are
+sampled on the control grid before the loop starts and recorded in the result's metadata.
+:func:`smc_mm.batch.simulate_batch` runs many cases of this same loop in lockstep.
 """
 
 from __future__ import annotations
@@ -20,9 +27,10 @@ import pinocchio as pin
 from .actuators import ActuatorLimits
 from .controllers import Controller
 from .errors import ConfigError, SimulationDivergedError
-from .integrators import INTEGRATORS, PlantStepper
+from .integrators import INTEGRATORS, PlantStepper, semi_implicit_euler
 from .result import SimulationResult
 from .robot import RobotModel
+from .robustness import Disturbance, MeasurementNoise
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -40,6 +48,8 @@ class SimulationConfig:
         integrator: ``"semi_implicit_euler"`` (default) or ``"rk4"``.
         substeps: Plant integration steps per control period, >= 1.
         max_speed: Runaway threshold on the norm of the velocity vector [SI], > 0.
+        velocity_limit_factor: A run stops as diverged once a joint's speed exceeds this
+            multiple of its URDF velocity limit [-], > 0 (``inf`` disables the check).
     """
 
     duration: float = 10.0
@@ -47,6 +57,7 @@ class SimulationConfig:
     integrator: str = "semi_implicit_euler"
     substeps: int = 1
     max_speed: float = 1.0e3
+    velocity_limit_factor: float = 10.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -67,6 +78,10 @@ class SimulationConfig:
             raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
         if not self.max_speed > 0:
             raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")
+        if not self.velocity_limit_factor > 0:
+            raise ConfigError(
+                f"velocity_limit_factor must be > 0 (or inf), got {self.velocity_limit_factor!r}"
+            )
         if self.n_steps < 1:
             raise ConfigError(
                 f"duration {self.duration} s is shorter than one control period {self.dt} s"
@@ -107,6 +122,8 @@ def simulate(
     q0: np.ndarray | None = None,
     v0: np.ndarray | None = None,
     metadata: dict | None = None,
+    disturbance: Disturbance | None = None,
+    noise: MeasurementNoise | None = None,
 ) -> SimulationResult:
     """Run the closed loop and return every sampled signal.
 
@@ -119,6 +136,8 @@ def simulate(
         q0: Initial configuration (nq,) (default: on the reference at t = 0).
         v0: Initial Pinocchio velocity (nv,) (default: on the reference at t = 0).
         metadata: Extra plain data stored in the result (scenario, case label, ...).
+        disturbance: Matched disturbance torque added to the actuators' output (default none).
+        noise: Measurement noise on the (q, v) the controller reads (default none).
 
     Raises:
         ConfigError: mismatched sizes or reference grid.
@@ -134,11 +153,7 @@ def simulate(
         raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
     t = config.time_grid()
     n = len(t)
-    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
-        raise ConfigError(
-            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
-            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
-        )
+    _check_reference(reference, t, nv, config)
     if q0 is None or v0 is None:
         q_init, v_init = initial_state(plant, reference)
         q0 = q_init if q0 is None else q0
@@ -158,7 +173,10 @@ def simulate(
         config.integrator,
         None if cm.planar is None else cm.planar[1],
     )
-    # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
+    names = plant.coordinate_names
+    D = None if disturbance is None else disturbance.sample(t, names)
+    dQ, dV = (None, None) if noise is None else noise.sample(n, names)
+    # q and v are fresh arrays every step (integrate and `v + a` allocate), so the loop
     # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
     Qs: list[np.ndarray] = []
     Vs: list[np.ndarray] = []
@@ -172,11 +190,14 @@ def simulate(
     zr, zdr, zddr = rows
     h = config.dt
     vmax2 = config.max_speed**2
+    runaway = _Runaway(plant, config)
+    cap, capped = runaway.cap, runaway.capped
+    absolute, less = np.abs, np.less
     compute = controller.compute
-    model, data = plant.model, stepper.data
-    aba, integrate = pin.aba, pin.integrate
-    applied = stepper.applied
+    integrate = stepper.integrate
+    acceleration = stepper.acceleration
     fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    noisy = dQ is not None or dV is not None
     step = stepper.step
     substeps = config.substeps
     last = n - 1
@@ -187,32 +208,39 @@ def simulate(
         v_append(v)
         if not k & 15:  # cheap runaway check every 16 steps; the exact time is found below
             vv = v.dot(v)
-            if not vv < vmax2:
-                _diverged(t, np.array(Qs), np.array(Vs), vmax2, config.max_speed)
-        tau = compute(q, v, zr[k], zdr[k], zddr[k])
+            if not vv < vmax2 or (capped and not less(absolute(v), cap).all()):
+                runaway.raise_at(t, np.array(Qs), np.array(Vs))
+        if noisy:  # the controller reads q (+) dq, v + dv
+            qm = q if dQ is None else integrate(q, dQ[k])
+            vm = v if dV is None else v + dV[k]
+            tau = compute(qm, vm, zr[k], zdr[k], zddr[k])
+        else:
+            tau = compute(q, v, zr[k], zdr[k], zddr[k])
         TAU[k] = tau
         if k == last:
             break
-        if fast:  # PlantStepper.step's semi-implicit Euler, inlined for one substep
-            tau = applied(tau, v)
-            a = aba(model, data, q, v, tau)
-            a *= h
-            v = v + a
-            q = integrate(model, q, h * v)
+        d = None if D is None else D[k]
+        if fast:
+            q, v = semi_implicit_euler(q, v, acceleration(q, v, tau, d), h, integrate)
         else:
-            q, v = step(q, v, tau, h, substeps)
+            q, v = step(q, v, tau, h, substeps, d)
     Q = np.array(Qs)
     V = np.array(Vs)
     vv = V[-1].dot(V[-1])
-    if not vv < vmax2:
-        _diverged(t, Q, V, vmax2, config.max_speed)
+    if not vv < vmax2 or (capped and not less(absolute(V[-1]), cap).all()):
+        runaway.raise_at(t, Q, V)
     if not np.all(np.isfinite(TAU)):
         bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
         raise SimulationDivergedError(
             f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
         )
     loop_s = time.perf_counter() - wall_start
-    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+    meta = {
+        "disturbance": None if disturbance is None else disturbance.describe(),
+        "noise": None if noise is None else noise.describe(),
+        **(metadata or {}),
+    }
+    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, meta)
     result.metadata["timing"] = {
         "loop_s": loop_s,
         "total_s": time.perf_counter() - wall_start,
@@ -221,21 +249,49 @@ def simulate(
     return result
 
 
-def _diverged(t, Q, V, vmax2, max_speed):
-    """Raise at the first recorded sample whose state is non-finite or too fast."""
-    finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
-    with np.errstate(invalid="ignore", over="ignore"):
-        speed2 = np.einsum("ij,ij->i", V, V)
-    bad = ~finite | ~(speed2 < vmax2)
-    k = int(np.argmax(bad))
-    if not finite[k]:
-        raise SimulationDivergedError(
-            f"simulation diverged at t = {t[k]:.4f} s: state is not finite"
+def _check_reference(reference, t, nv, config) -> None:
+    """ConfigError unless the reference is sampled on the control grid t with width nv."""
+    n = len(t)
+    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
+        raise ConfigError(
+            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
+            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
         )
-    raise SimulationDivergedError(
-        f"simulation diverged at t = {t[k]:.4f} s: |v| = {math.sqrt(speed2[k]):.3g} exceeds "
-        f"max_speed = {max_speed:g}"
-    )
+
+
+class _Runaway:
+    """The runaway thresholds of a run: max_speed on |v|, a multiple of each URDF speed limit."""
+
+    def __init__(self, plant: RobotModel, config: SimulationConfig) -> None:
+        self.max_speed = config.max_speed
+        self.factor = config.velocity_limit_factor
+        self.names = plant.coordinate_names
+        self.limit = np.asarray(plant.joint_limits.velocity, dtype=float)
+        with np.errstate(invalid="ignore"):
+            self.cap = self.factor * self.limit  # inf where the URDF gives no speed limit
+        self.capped = bool(np.any(np.isfinite(self.cap)))
+
+    def raise_at(self, t, Q, V):
+        """Raise at the first recorded sample whose state is non-finite or too fast."""
+        finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
+        with np.errstate(invalid="ignore", over="ignore"):
+            speed2 = np.einsum("ij,ij->i", V, V)
+            over = np.abs(V) >= self.cap
+        bad = ~finite | ~(speed2 < self.max_speed**2) | np.any(over, axis=1)
+        k = int(np.argmax(bad))
+        where = f"simulation diverged at t = {t[k]:.4f} s"
+        if not finite[k]:
+            raise SimulationDivergedError(f"{where}: state is not finite")
+        if over[k].any():
+            i = int(np.argmax(np.abs(V[k]) / self.cap))
+            raise SimulationDivergedError(
+                f"{where}: {self.names[i]} speed {abs(V[k, i]):.3g} exceeds "
+                f"{self.factor:g} x its URDF velocity limit {self.limit[i]:g} "
+                f"(velocity_limit_factor)"
+            )
+        raise SimulationDivergedError(
+            f"{where}: |v| = {math.sqrt(speed2[k]):.3g} exceeds max_speed = {self.max_speed:g}"
+        )
 
 
 def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata):
@@ -243,7 +299,7 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
     z = cm.coordinates(Q)
     zd = cm.rates(Q, V)
     limit = actuators.envelope(V)
-    applied = np.minimum(np.maximum(TAU, -limit), limit)
+    applied = actuators.apply(TAU, V)
     e = cm.error(z, reference.z)
     s = controller.sliding_variables(e, zd - reference.zd)
     nb = plant.base.nv
@@ -254,6 +310,7 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
         "robot": plant.describe(),
         "controller": controller.describe(),
         "actuators": actuators.describe(),
+        "joint_limits": plant.joint_limits.describe(),
         "simulation": asdict(config),
         "angular": cm.angular.tolist(),
         "versions": {"pinocchio": pin.__version__, "numpy": np.__version__},
