@@ -7,13 +7,12 @@ import sys
 
 import numpy as np
 import pytest
+from sweep_files import TINY_SWEEP, paper_body, write
 
 from smc_mm import ConfigError, load_scenario
 from smc_mm.scenario.sweep import read_sweep
 from smc_mm.scenario.table import Table
 from smc_mm.sweep.cases import case_id, case_index, chunk_cases, n_chunks, sweep_cases
-
-from sweep_files import TINY_SWEEP, paper_body, write
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -89,7 +88,10 @@ def test_case_ids_round_trip():
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("masss = [1.0]", r"sweep\.masss is not a parameter.*valid: boundary, k, kd, kp, lambda"),
+        (
+            "masss = [1.0]",
+            r"sweep\.masss is not a parameter.*valid: boundary, disturbance.amplitude",
+        ),
         ("k = []", r"sweep\.k is an empty grid"),
         ("k = { linspace = [1.0, 2.0, 0] }", r"sweep\.k is an empty grid"),
         ("k = { logspace = [0.0, 2.0, 3] }", r"needs a, b > 0"),

@@ -25,7 +25,11 @@ Parameter names (dotted; TOML dotted keys such as ``plant.mass_scale = [...]`` w
 ``lambda``, ``k``, ``boundary``, ``switching`` (law ``smc``); ``kp``, ``kd`` (law
 ``computed_torque``); ``plant.<p>`` and ``nominal.<p>`` for ``p`` in ``mass_scale``,
 ``payload_mass``, ``payload_radius``, ``joint_mass_scale.<joint>``; ``initial.offset.<coordinate>``
-and ``initial.rate_offset.<coordinate>`` (added to the scenario's offsets).
+and ``initial.rate_offset.<coordinate>`` (added to the scenario's offsets);
+``disturbance.<p>`` for ``p`` in ``constant``, ``amplitude``, ``frequency``, ``phase``,
+``noise_std``, ``bandwidth``, ``seed``, and ``noise.<p>`` for ``q_std``, ``v_std``, ``seed``
+(see :mod:`smc_mm.robustness`), the per-coordinate ones also by coordinate, as
+``disturbance.constant.<coordinate>`` (replacing the scenario's value for that coordinate).
 """
 
 from __future__ import annotations
@@ -56,6 +60,13 @@ OPTIONS = ("chunk", "keep", "samples", "seed")
 #: Fixed parameter names; the patterns below add per-joint and per-coordinate ones.
 PARAMETERS = (
     "boundary",
+    "disturbance.amplitude",
+    "disturbance.bandwidth",
+    "disturbance.constant",
+    "disturbance.frequency",
+    "disturbance.noise_std",
+    "disturbance.phase",
+    "disturbance.seed",
     "k",
     "kd",
     "kp",
@@ -65,6 +76,9 @@ PARAMETERS = (
     "nominal.payload_radius",
     "plant.mass_scale",
     "plant.payload_mass",
+    "noise.q_std",
+    "noise.seed",
+    "noise.v_std",
     "plant.payload_radius",
     "switching",
 )
@@ -73,9 +87,12 @@ PATTERNS = (
     "nominal.joint_mass_scale.<joint>",
     "initial.offset.<coordinate>",
     "initial.rate_offset.<coordinate>",
+    "disturbance.{constant,amplitude,noise_std}.<coordinate>",
+    "noise.{q_std,v_std}.<coordinate>",
 )
 _PATTERN_RE = re.compile(
-    r"^((plant|nominal)\.joint_mass_scale|initial\.(offset|rate_offset))\.[^.]+$"
+    r"^((plant|nominal)\.joint_mass_scale|initial\.(offset|rate_offset)"
+    r"|disturbance\.(constant|amplitude|noise_std)|noise\.(q_std|v_std))\.[^.]+$"
 )
 
 

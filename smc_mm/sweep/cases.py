@@ -16,7 +16,9 @@ import numpy as np
 from ..controllers import PDGains, SmcGains
 from ..errors import ConfigError
 from ..robot import ModelVariant
+from ..robustness import Disturbance, MeasurementNoise
 from ..scenario import Scenario
+from ..scenario.by_name import resolve_by_name
 from ..scenario.sweep import SweepSpec
 from .batch_api import BatchCase
 
@@ -116,7 +118,10 @@ def check_parameters(scenario: Scenario, spec: SweepSpec, coordinates, joints) -
                 f"{law!r} has gains {', '.join(mine)}"
             )
         parts = name.split(".")
-        if parts[0] == "initial" and parts[-1] not in coordinates:
+        per_coord = parts[0] == "initial" or (
+            parts[0] in ("disturbance", "noise") and len(parts) == 3
+        )
+        if per_coord and parts[-1] not in coordinates:
             raise ConfigError(
                 f"{scenario.source}: sweep.{name}: unknown coordinate {parts[-1]!r}; "
                 f"coordinates: {', '.join(coordinates)}"
@@ -139,16 +144,38 @@ def _variant(base: ModelVariant, params: dict, prefix: str) -> ModelVariant:
     return dataclasses.replace(base, joint_mass_scale=scales, **changes)
 
 
-def _offsets(base, params: dict, prefix: str, names) -> np.ndarray:
-    values = dict(base)
+def _offsets(base, params: dict, prefix: str, names, what: str) -> np.ndarray:
+    arr = np.array(resolve_by_name(base, names, 0.0, what), dtype=float, ndmin=1)
+    if arr.size == 1:
+        arr = np.full(len(names), float(arr[0]))
     for name, value in params.items():
         if name.startswith(prefix):
-            coord = name[len(prefix) :]
-            values[coord] = values.get(coord, 0.0) + float(value)
-    unknown = sorted(set(values) - set(names))
-    if unknown:
-        raise ConfigError(f"unknown coordinate(s) {unknown}; coordinates: {', '.join(names)}")
-    return np.array([values.get(n, 0.0) for n in names], dtype=float)
+            arr[list(names).index(name[len(prefix) :])] += float(value)
+    return arr
+
+
+_INT_FIELDS = ("seed",)
+
+
+def _robustness(base, kind, params: dict, prefix: str, names):
+    """The scenario's disturbance or noise with the swept fields replaced (None if neither)."""
+    mine = {k[len(prefix) :]: v for k, v in params.items() if k.startswith(prefix)}
+    if not mine:
+        return base
+    spec = base if base is not None else kind()
+    changes: dict = {}
+    for key, value in mine.items():
+        field_name, _, coord = key.partition(".")
+        if coord:
+            current = changes.get(field_name, getattr(spec, field_name))
+            table = (
+                dict(current) if isinstance(current, dict) else {n: float(current) for n in names}
+            )
+            table[coord] = float(value)
+            changes[field_name] = table
+        else:
+            changes[field_name] = int(value) if field_name in _INT_FIELDS else float(value)
+    return dataclasses.replace(spec, **changes)
 
 
 def batch_case(scenario: Scenario, case: SweepCase, coordinates) -> BatchCase:
@@ -158,7 +185,7 @@ def batch_case(scenario: Scenario, case: SweepCase, coordinates) -> BatchCase:
         ConfigError: a drawn value out of its parameter's range (a negative mass, ...).
     """
     p = case.params
-    spec = scenario.controller
+    spec = scenario.controller.resolved(coordinates)
     if isinstance(spec.gains, SmcGains):
         changes = {_SMC[k]: v for k, v in p.items() if k in _SMC}
         gains = dataclasses.replace(spec.gains, **changes) if changes else spec.gains
@@ -171,7 +198,17 @@ def batch_case(scenario: Scenario, case: SweepCase, coordinates) -> BatchCase:
         gains=gains,
         plant=_variant(scenario.plant, p, "plant"),
         nominal=_variant(scenario.nominal, p, "nominal"),
-        z_offset=_offsets(scenario.initial_offset, p, "initial.offset.", coordinates),
-        zd_offset=_offsets(scenario.initial_rate_offset, p, "initial.rate_offset.", coordinates),
+        z_offset=_offsets(
+            scenario.initial_offset, p, "initial.offset.", coordinates, "initial.offset"
+        ),
+        zd_offset=_offsets(
+            scenario.initial_rate_offset,
+            p,
+            "initial.rate_offset.",
+            coordinates,
+            "initial.rate_offset",
+        ),
+        disturbance=_robustness(scenario.disturbance, Disturbance, p, "disturbance.", coordinates),
+        noise=_robustness(scenario.noise, MeasurementNoise, p, "noise.", coordinates),
         label=case.id,
     )

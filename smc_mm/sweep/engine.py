@@ -35,6 +35,8 @@ __all__ = [
 #: TrackingMetrics lists given per tracked coordinate; the other lists are per arm joint.
 PER_COORDINATE = ("joint_rms_error", "joint_max_error", "control_effort_rms")
 _NAMES = ("joint_names", "coordinate_names")
+#: Regroupings of the lists above (not new numbers): left out of the table.
+_REGROUPED = ("by_joint",)
 
 
 @dataclass
@@ -44,7 +46,6 @@ class SweepContext:
     scenario: Scenario
     seed: int | None
     prepared: Prepared = field(init=False)
-    models: dict = field(init=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         self.prepared = prepare(self.scenario)
@@ -63,18 +64,30 @@ class SweepContext:
         names = self.coordinates
         return [names[i] for i in self.prepared.plant.arm_v_index]
 
-    def run(self, cases: list[SweepCase]) -> list:
-        """Simulate the cases as one batch; per case a result, a divergence or a ConfigError."""
+    def run(self, cases: list[SweepCase], collect=None) -> list:
+        """Simulate the cases as one batch; per case a result, a divergence or a ConfigError.
+
+        ``collect(case, outcome)`` (optional) turns each outcome into what is kept, as soon
+        as it is assembled, so a chunk does not hold every time series at once.
+        """
         batch, slots, out = [], [], [None] * len(cases)
         for j, case in enumerate(cases):
             try:
                 batch.append(batch_case(self.scenario, case, self.coordinates))
                 slots.append(j)
             except ConfigError as exc:
-                out[j] = exc
+                out[j] = exc if collect is None else collect(case, exc)
+        if not batch:
+            return out
         p = self.prepared
         sim = self.scenario.simulation
-        results = simulate_batch(p.plant, p.reference, p.actuators, sim, batch, models=self.models)
+        keep = None
+        if collect is not None:
+
+            def keep(i, outcome):
+                return collect(cases[slots[i]], outcome)
+
+        results = simulate_batch(p.plant, p.reference, p.actuators, sim, batch, collect=keep)
         for j, res in zip(slots, results):
             out[j] = res
         return out
@@ -104,7 +117,7 @@ def metric_columns(coordinates, joints) -> list[str]:
     """Column names of the flattened metrics, in TrackingMetrics field order."""
     cols = []
     for f in dataclasses.fields(TrackingMetrics):
-        if f.name in _NAMES:
+        if f.name in _NAMES or f.name in _REGROUPED or "dict" in str(f.type):
             continue
         if "list" in str(f.type):
             names = coordinates if f.name in PER_COORDINATE else joints
@@ -118,16 +131,24 @@ def flatten_metrics(metrics: dict) -> dict:
     """``compute_metrics(...).to_dict()`` with every list spread over its coordinate names."""
     flat = {}
     for key, value in metrics.items():
-        if key in _NAMES:
+        if key in _NAMES or key in _REGROUPED:
             continue
-        if isinstance(value, list):
+        if isinstance(value, dict):
+            flat.update({f"{key}.{k}": v for k, v in value.items() if isinstance(v, (int, float))})
+        elif isinstance(value, list):
             first, second = ("coordinate_names", "joint_names")[
                 :: 1 if key in PER_COORDINATE else -1
             ]
-            names = metrics[first] if len(metrics[first]) == len(value) else metrics[second]
+            a, b = metrics.get(first, []), metrics.get(second, [])
+            names = a if len(a) == len(value) else b
             if len(names) != len(value):
                 names = [str(i) for i in range(len(value))]
-            flat.update({f"{key}.{n}": float(x) for n, x in zip(names, value)})
+            flat.update(
+                {
+                    f"{key}.{n}": float("nan") if x is None else float(x)
+                    for n, x in zip(names, value)
+                }
+            )
         else:
             flat[key] = value
     return flat
@@ -164,8 +185,7 @@ def run_chunk(payload: dict, chunk: int) -> tuple[int, list[dict], float]:
     start = time.perf_counter()
     ctx = context_for(payload)
     cases = chunk_cases(ctx.scenario.sweep, ctx.seed, chunk)
-    outcomes = ctx.run(cases)
-    records = [record(ctx, c, o) for c, o in zip(cases, outcomes)]
+    records = ctx.run(cases, collect=lambda case, outcome: record(ctx, case, outcome))
     return chunk, records, time.perf_counter() - start
 
 

@@ -36,6 +36,9 @@ from .cases import batch_case, check_parameters, sweep_cases
 
 __all__ = ["admissible", "bracket", "gain_cases", "run_payload", "search_payload"]
 
+#: Largest number of runs simulated together (one lockstep batch).
+BATCH = 64
+
 
 def admissible(result, transient: float, max_ee_rms: float, startup: float) -> tuple[bool, dict]:
     """Whether a run meets the payload criteria, with the numbers that decided it."""
@@ -100,7 +103,6 @@ def search_payload(scenario: Scenario, progress=None) -> list[dict]:
     coords = list(p.plant.coordinate_names)
     joints = [str(n) for n in p.plant.model.names[1:]]
     cases = gain_cases(scenario, coords, joints)
-    models: dict = {}
     state = [
         {"label": lab, "params": par, "case": bc, "evals": [], "lo": 0.0, "hi": spec.max_mass}
         for lab, par, bc in cases
@@ -123,11 +125,17 @@ def search_payload(scenario: Scenario, progress=None) -> list[dict]:
                     nominal = dataclasses.replace(nominal, payload_mass=float(m))
                 batch.append(dataclasses.replace(case, plant=plant, nominal=nominal))
                 owners.append((j, float(m)))
-        results = simulate_batch(
-            p.plant, p.reference, p.actuators, scenario.simulation, batch, models=models
-        )
-        for (j, m), res in zip(owners, results):
-            ok, info = admissible(res, scenario.transient, spec.max_ee_rms, spec.startup)
+
+        def judge(i, res, base=0):
+            return admissible(res, scenario.transient, spec.max_ee_rms, spec.startup)
+
+        verdicts = []
+        for lo in range(0, len(batch), BATCH):  # bounded batches: memory stays flat
+            verdicts += simulate_batch(
+                p.plant, p.reference, p.actuators, scenario.simulation, batch[lo : lo + BATCH],
+                collect=judge,
+            )  # fmt: skip
+        for (j, m), (ok, info) in zip(owners, verdicts):
             state[j]["evals"].append({"mass_kg": m, "admissible": ok, **info})
         rounds += 1
         still = []
