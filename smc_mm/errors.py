@@ -18,6 +18,15 @@ class ConfigError(SmcMmError, ValueError):
     """A parameter, gain or scenario entry is invalid (bad value, unknown key, bad shape)."""
 
 
+class ArgumentTypeError(ConfigError, TypeError):
+    """A library call got an argument of the wrong type (a string for a number, ``None``, ...).
+
+    The message names the argument, what it got and what would be valid.  Both a ``TypeError``
+    (what Python itself raises for a wrong type) and a :class:`ConfigError` (so a
+    ``ValueError``): code that caught ``ConfigError`` for a bad argument keeps working.
+    """
+
+
 class ScenarioFileError(SmcMmError, ValueError):
     """A scenario file is missing or is not valid TOML."""
 
@@ -41,8 +50,13 @@ class SimulationDivergedError(SmcMmError, RuntimeError):
     """The simulated state became non-finite or ran away (names the time)."""
 
 
-class ResultFileError(SmcMmError, OSError):
-    """A result or output file cannot be read or written (missing, damaged, unknown format)."""
+class ResultFileError(SmcMmError, OSError, ValueError):
+    """A result or output file cannot be read or written (missing, damaged, unknown format).
+
+    An ``OSError`` (the file cannot be read or written) and a ``ValueError`` (its content is
+    invalid: a header field of the wrong type, a NaN where a finite value must be, ...), so both
+    ``except OSError`` and ``except ValueError`` keep working.
+    """
 
 
 class ViewerError(SmcMmError, RuntimeError):

@@ -16,8 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import check_path
 from .atomic import atomic_path
-from .errors import ResultFileError
+from .errors import ConfigError, ResultFileError
+from .result_checks import check_against_robot, check_arrays, check_header
 
 __all__ = ["FORMAT_VERSION", "SimulationResult"]
 
@@ -129,9 +131,17 @@ class SimulationResult:
 
     # -- storage -----------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
-        """Write the result to one ``.npz`` file, atomically.  Returns the path."""
-        path = Path(path)
+        """Write the result to one ``.npz`` file, atomically.  Returns the path.
+
+        Raises:
+            ArgumentTypeError: ``path`` is not a str or a path.
+            ConfigError: the metadata is not plain JSON data.
+            ResultFileError: the arrays do not form a valid result (names the array), or the
+                file cannot be written (names ``path``, never the temporary file).
+        """
+        path = check_path("result path", path)
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
+        check_arrays(arrays, np.asarray(self.arm_index), len(self.coordinate_names), path)
         arrays["arm_index"] = np.asarray(self.arm_index, dtype=np.int64)
         header = {
             "format": "smc_mm.SimulationResult",
@@ -139,27 +149,49 @@ class SimulationResult:
             "coordinate_names": list(self.coordinate_names),
             "metadata": self.metadata,
         }
-        arrays["header"] = np.frombuffer(json.dumps(header).encode("utf-8"), dtype=np.uint8)
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
+        try:
+            text = json.dumps(header)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"result metadata is not plain JSON data: {exc}") from None
+        arrays["header"] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
+        if path.is_dir():
+            raise ResultFileError(f"cannot write result file {path}: it is a directory")
+        try:
+            with atomic_path(path) as tmp:
+                with open(tmp, "wb") as fh:
+                    np.savez_compressed(fh, **arrays)
+        except OSError as exc:
+            reason = exc.strerror or str(exc)
+            raise ResultFileError(f"cannot write result file {path}: {reason}") from None
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Read a result written by :meth:`save`.
+        """Read a result written by :meth:`save`, validating every field (see result_checks).
+
+        When the result's URDF is found on this machine the robot is rebuilt and the arrays
+        are checked against it (nq, nv, coordinate names, unit (cos, sin) pairs).
 
         Raises:
-            ResultFileError: missing file, not an smc_mm result, or a damaged file.
+            ArgumentTypeError: ``path`` is not a str or a path.
+            ResultFileError: missing file, a directory, not an smc_mm result, or a damaged
+                file (the message names the field).
         """
-        path = Path(path)
+        path = check_path("result path", path)
+        if path.is_dir():
+            raise ResultFileError(f"result {path} is a directory; give a result file (.npz)")
         if not path.is_file():
             raise ResultFileError(f"result file not found: {path}")
         if not zipfile.is_zipfile(path):
             raise ResultFileError(f"{path} is not an smc_mm result file (not an .npz archive)")
         try:
             with np.load(path, allow_pickle=False) as npz:
-                header = json.loads(bytes(npz["header"]).decode("utf-8"))
+                if "header" not in npz.files:
+                    raise ResultFileError(f"{path} is not an smc_mm result file (no header)")
+                raw = npz["header"]
+                if raw.dtype != np.uint8 or raw.ndim != 1:
+                    raise ResultFileError(f"{path}: header must be UTF-8 bytes, got {raw.dtype}")
+                header = json.loads(bytes(raw).decode("utf-8"))
                 if (
                     not isinstance(header, dict)
                     or header.get("format") != "smc_mm.SimulationResult"
@@ -170,23 +202,43 @@ class SimulationResult:
                         f"{path} has result format version {header.get('format_version')!r}; "
                         f"this smc_mm reads version {FORMAT_VERSION}"
                     )
+                names, metadata = check_header(header, path)
+                missing = [n for n in (*_ARRAYS, "arm_index") if n not in npz.files]
+                if missing:
+                    raise ResultFileError(f"{path}: result file lacks the array {missing[0]!r}")
                 arrays = {name: npz[name] for name in _ARRAYS}
-                arm_index = npz["arm_index"].astype(np.intp)
+                arm_raw = npz["arm_index"]
         except ResultFileError:
             raise
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
             raise ResultFileError(f"cannot read result file {path}: {exc}") from None
-        try:
-            return cls(
-                **arrays,
-                coordinate_names=tuple(header["coordinate_names"]),
-                arm_index=arm_index,
-                metadata=dict(header["metadata"]),
-            )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ResultFileError(f"{path} has a damaged result header: {exc}") from None
+        except RecursionError:
+            raise ResultFileError(f"{path}: header nests too deeply to read") from None
+        arrays, arm_index = check_arrays(arrays, arm_raw, len(names), path)
+        result = cls(**arrays, coordinate_names=names, arm_index=arm_index, metadata=metadata)
+        robot = _robot_if_available(result, path)
+        if robot is not None:
+            check_against_robot(result, robot, path)
+        return result
 
     def __repr__(self) -> str:
         n = len(self.t)
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if n else "empty"
         return f"SimulationResult(N={n}, t={span}, coordinates={list(self.coordinate_names)})"
+
+
+def _robot_if_available(result: SimulationResult, path: Path):
+    """The result's robot, or None when it holds none or its URDF is not on this machine.
+
+    Raises:
+        ResultFileError: the description names a URDF that exists but does not rebuild.
+    """
+    from .resources import resolve_packaged
+
+    desc = result.metadata.get("robot")
+    if not desc or not resolve_packaged(desc["urdf"]).is_file():
+        return None
+    try:
+        return result.rebuild_robot()
+    except ResultFileError as exc:
+        raise ResultFileError(f"{path}: header field metadata.robot: {exc}") from None

@@ -47,6 +47,10 @@ def prepare(scenario: Scenario) -> Prepared:
     """
     plant = RobotModel(scenario.urdf, scenario.base, scenario.ee_frame, scenario.plant)
     nominal = plant.with_variant(scenario.nominal)
+    runs = len(scenario.case_list())  # every case's result is kept until the report is written
+    scenario.simulation.check_memory(
+        plant.nq, plant.nv, runs, what=f"{scenario.source}: simulation."
+    )
     t = scenario.simulation.time_grid()
     reference = joint_reference(
         plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow

@@ -17,12 +17,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ._validate import check_int, check_number, check_str
 from .actuators import ActuatorLimits
 from .controllers import Controller
 from .errors import ConfigError, SimulationDivergedError
 from .integrators import INTEGRATORS, PlantStepper
+from .memory import available_memory, format_bytes, run_memory
 from .result import SimulationResult
 from .robot import RobotModel
+from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs, check_state
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -49,28 +52,49 @@ class SimulationConfig:
     max_speed: float = 1.0e3
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.duration) and self.duration > 0):
-            raise ConfigError(
-                f"duration must be a positive number of seconds, got {self.duration!r}"
-            )
-        if not (math.isfinite(self.control_rate) and self.control_rate > 0):
-            raise ConfigError(f"control_rate must be > 0 Hz, got {self.control_rate!r}")
-        if self.integrator not in INTEGRATORS:
-            raise ConfigError(
-                f"unknown integrator {self.integrator!r}; valid: {', '.join(INTEGRATORS)}"
-            )
-        if not (
-            isinstance(self.substeps, int)
-            and not isinstance(self.substeps, bool)
-            and self.substeps >= 1
-        ):
-            raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
-        if not self.max_speed > 0:
-            raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")
+        duration = check_number("duration", self.duration, unit="s")
+        if not duration > 0:
+            raise ConfigError(f"duration must be a positive number of seconds, got {duration!r}")
+        rate = check_number("control_rate", self.control_rate, unit="Hz")
+        if not rate > 0:
+            raise ConfigError(f"control_rate must be > 0 Hz, got {rate!r}")
+        check_str("integrator", self.integrator, tuple(INTEGRATORS))
+        check_int("substeps", self.substeps, minimum=1)
+        max_speed = check_number("max_speed", self.max_speed, allow_inf=True)
+        if not max_speed > 0:
+            raise ConfigError(f"max_speed must be > 0 (or inf), got {max_speed!r}")
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "control_rate", rate)
+        object.__setattr__(self, "max_speed", max_speed)
         if self.n_steps < 1:
             raise ConfigError(
                 f"duration {self.duration} s is shorter than one control period {self.dt} s"
             )
+
+    def memory_estimate(self, nq: int, nv: int, runs: int = 1) -> int:
+        """Estimated peak memory [bytes] of ``runs`` kept runs of a robot of sizes (nq, nv).
+
+        See :mod:`smc_mm.memory` for the count of floats per sample and the measured factor.
+        """
+        return run_memory(self.n_steps + 1, nq, nv, runs)
+
+    def check_memory(self, nq: int, nv: int, runs: int = 1, what: str = "") -> None:
+        """Refuse at once a run that will not fit in the memory available now.
+
+        Raises:
+            ConfigError: the estimate exceeds the available memory (both are in the message).
+        """
+        need = self.memory_estimate(nq, nv, runs)
+        avail = available_memory()
+        if avail is None or need <= avail:
+            return
+        runs_text = f" x {runs} runs" if runs > 1 else ""
+        raise ConfigError(
+            f"{what}duration = {self.duration:g} s at {self.control_rate:g} Hz is "
+            f"{self.n_steps + 1} samples{runs_text} and would run out of memory: it needs about "
+            f"{format_bytes(need)}, {format_bytes(avail)} are available; shorten the duration "
+            "or lower the control rate"
+        )
 
     @property
     def dt(self) -> float:
@@ -88,7 +112,13 @@ class SimulationConfig:
 
 
 def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, zd_offset=None):
-    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates."""
+    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates.
+
+    Raises:
+        ArgumentTypeError: robot or reference of the wrong type, a non-numeric offset.
+        ConfigError: an offset that is not nv finite numbers.
+    """
+    z_offset, zd_offset = check_initial_state_inputs(robot, reference, z_offset, zd_offset)
     z0 = np.array(reference.z[0], dtype=float)
     zd0 = np.array(reference.zd[0], dtype=float)
     if z_offset is not None:
@@ -121,17 +151,17 @@ def simulate(
         metadata: Extra plain data stored in the result (scenario, case label, ...).
 
     Raises:
-        ConfigError: mismatched sizes or reference grid.
+        ArgumentTypeError: an argument of the wrong type (see :mod:`smc_mm.simulation_inputs`).
+        ConfigError: mismatched sizes or reference grid, a non-finite initial state or one off
+            the manifold, a run too long for the available memory.
         SimulationDivergedError: non-finite or runaway state (names the time).
     """
-    config = config if config is not None else SimulationConfig()
-    nv, nq = plant.nv, plant.nq
-    if controller.model.nv != nv:
-        raise ConfigError(f"controller model has nv={controller.model.nv}, plant has nv={nv}")
+    actuators, config, metadata = check_simulate_inputs(
+        plant, controller, reference, actuators, config, q0, v0, metadata
+    )
+    nv = plant.nv
     if actuators is None:
         actuators = ActuatorLimits.unlimited(plant.coordinate_names)
-    if len(actuators.limits) != nv:
-        raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
     t = config.time_grid()
     n = len(t)
     if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
@@ -143,12 +173,7 @@ def simulate(
         q_init, v_init = initial_state(plant, reference)
         q0 = q_init if q0 is None else q0
         v0 = v_init if v0 is None else v0
-    q = np.array(q0, dtype=float)
-    v = np.array(v0, dtype=float)
-    if q.shape != (nq,) or v.shape != (nv,):
-        raise ConfigError(
-            f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}"
-        )
+    q, v = check_state(plant, q0, v0)
 
     cm = plant.coords
     stepper = PlantStepper(
@@ -232,8 +257,16 @@ def _diverged(t, Q, V, vmax2, max_speed):
         raise SimulationDivergedError(
             f"simulation diverged at t = {t[k]:.4f} s: state is not finite"
         )
+    vk = np.abs(V[k])
+    peak = float(vk.max())
+    speed = peak * math.sqrt(float(np.sum((vk / peak) ** 2)))  # |v| without overflow
+    if math.isinf(max_speed):  # then only an overflow of |v|^2 stops the run
+        raise SimulationDivergedError(
+            f"simulation diverged at t = {t[k]:.4f} s: |v| = {speed:.3g} is too large to "
+            f"integrate (|v|^2 overflows float64; max_speed = {max_speed:g})"
+        )
     raise SimulationDivergedError(
-        f"simulation diverged at t = {t[k]:.4f} s: |v| = {math.sqrt(speed2[k]):.3g} exceeds "
+        f"simulation diverged at t = {t[k]:.4f} s: |v| = {speed:.3g} exceeds "
         f"max_speed = {max_speed:g}"
     )
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._validate import check_path
 from ..actuators import TorqueSpeedLimit
 from ..errors import ScenarioFileError
 from ..robot import ModelVariant
@@ -30,7 +31,7 @@ from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
 from .robot import read_ik, read_robot
 from .simulation import read_metrics, read_simulation
-from .table import Table, jsonable
+from .table import Table, check_depth, check_toml_depth, jsonable
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -88,6 +89,7 @@ def scenario_from_dict(
     Raises:
         ConfigError: unknown or missing key (with its path), or an invalid value.
     """
+    check_depth(data, source)
     top = Table(data, "", source)
     name = top.get("name", str, Path(source).stem)
     description = top.get("description", str, "")
@@ -137,13 +139,22 @@ def load_scenario(path: str | Path) -> Scenario:
         ScenarioFileError: missing file or malformed TOML (names the file, line and column).
         ConfigError: unknown or missing key, invalid value.
     """
-    path = Path(path)
+    path = check_path("scenario path", path)
+    if path.is_dir():
+        raise ScenarioFileError(f"scenario {path} is a directory; give a scenario TOML file")
     if not path.is_file():
         raise ScenarioFileError(f"scenario file not found: {path}")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        check_toml_depth(text, str(path))
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioFileError(f"{path}: malformed TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioFileError(f"cannot read scenario file {path}: {exc}") from None
-    return scenario_from_dict(data, base_dir=path.parent, source=str(path))
+    except RecursionError:  # the depth scan should have caught it; never show the traceback
+        raise ScenarioFileError(f"{path}: arrays and tables nest too deeply to parse") from None
+    try:
+        return scenario_from_dict(data, base_dir=path.parent, source=str(path))
+    except RecursionError:
+        raise ScenarioFileError(f"{path}: arrays and tables nest too deeply to read") from None

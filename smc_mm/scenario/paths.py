@@ -13,6 +13,11 @@ def read_base_path(bp: Table, base: str) -> StraightLinePath | None:
     """The base path (``None`` for a fixed base)."""
     source = bp.source
     base_path = None
+    if base == "fixed" and bp.present:
+        raise ConfigError(
+            f"{source}: robot.base is 'fixed' and a fixed base takes no base path; "
+            "remove the [base_path] table or use base = 'planar'"
+        )
     if base != "fixed":
         kind = bp.get("kind", str, "line")
         if kind != "line":

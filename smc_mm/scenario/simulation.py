@@ -22,6 +22,9 @@ def read_simulation(st: Table) -> SimulationConfig:
         ),
     )
     st.finish()
+    # A lower bound (the smallest robot, nq = nv = 1) refuses an impossible duration before
+    # the URDF is read; the runner checks again with the robot's sizes before any sampling.
+    simulation.check_memory(1, 1, what=f"{st.source}: simulation.")
     return simulation
 
 
