@@ -25,6 +25,7 @@ from ..bases import Base, base_from_kind
 from ..errors import ConfigError, FrameError, UrdfError
 from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
+from .checks import check_model_physics, check_robot_arguments, check_urdf_file
 from .coordinates import CoordinateMap
 from .variant import ModelVariant
 
@@ -56,8 +57,7 @@ def _captured_stderr_fd() -> Iterator[list[str]]:
 
 
 def _load_pinocchio_model(urdf_path: Path, base: Base):
-    if not urdf_path.is_file():
-        raise UrdfError(f"URDF file not found: {urdf_path}")
+    check_urdf_file(urdf_path)  # a file, a tree, physical masses, inertias and axes
     root = base.root_joint()
     with _captured_stderr_fd() as parser_output:
         try:
@@ -69,6 +69,7 @@ def _load_pinocchio_model(urdf_path: Path, base: Base):
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long text
             error = exc
     if error is None:
+        check_model_physics(model, urdf_path)  # lumped bodies, a positive definite M(q)
         return model
     text = str(error).strip()
     first = text.splitlines()[0] if text else type(error).__name__
@@ -134,6 +135,7 @@ class RobotModel:
         ee_frame: str = "ee",
         variant: ModelVariant | None = None,
     ) -> None:
+        check_robot_arguments(urdf, base, ee_frame, variant)
         self.urdf_path = Path(urdf) if urdf is not None else packaged_urdf()
         self.base = base_from_kind(base) if isinstance(base, str) else base
         self.variant = variant if variant is not None else ModelVariant()
