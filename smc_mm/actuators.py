@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from ._validate import check_instance, check_number, describe_value
+from .errors import ArgumentTypeError, ConfigError
 
 __all__ = ["ActuatorLimits", "PAPER_ARM_LIMITS", "TorqueSpeedLimit"]
 
@@ -38,6 +39,12 @@ class TorqueSpeedLimit:
     slope: float = 0.0
 
     def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "stall", check_number("stall", self.stall, unit="N m or N", allow_inf=True)
+        )
+        object.__setattr__(
+            self, "slope", check_number("slope", self.slope, unit="N m s/rad", allow_inf=True)
+        )
         if not (self.stall > 0) or np.isnan(self.stall):
             raise ConfigError(f"actuator stall torque must be > 0 (or inf), got {self.stall!r}")
         if not (np.isfinite(self.slope) and self.slope >= 0):
@@ -53,7 +60,7 @@ class TorqueSpeedLimit:
     @classmethod
     def constant(cls, tau_max: float) -> TorqueSpeedLimit:
         """A constant bound |tau| <= tau_max."""
-        return cls(float(tau_max), 0.0)
+        return cls(check_number("tau_max", tau_max, allow_inf=True), 0.0)
 
     @property
     def kind(self) -> str:
@@ -73,6 +80,32 @@ class TorqueSpeedLimit:
         return {"kind": self.kind, "stall": stall, "slope": self.slope}
 
 
+def _limit_tuple(name: str, limits) -> tuple[TorqueSpeedLimit, ...]:
+    """``limits`` as a tuple of TorqueSpeedLimit (ArgumentTypeError naming a wrong entry)."""
+    if isinstance(limits, (str, bytes, Mapping)) or not isinstance(limits, Sequence):
+        raise ArgumentTypeError(
+            f"{name} must be a sequence of TorqueSpeedLimit, got {describe_value(limits)}"
+        )
+    for i, lim in enumerate(limits):
+        check_instance(f"{name}[{i}]", lim, TorqueSpeedLimit)
+    return tuple(limits)
+
+
+def _name_tuple(name: str, names) -> tuple[str, ...]:
+    """``names`` as a tuple of distinct strings (ArgumentTypeError or ConfigError)."""
+    if isinstance(names, (str, bytes, Mapping)) or not isinstance(names, Sequence):
+        raise ArgumentTypeError(
+            f"{name} must be a sequence of coordinate names, got {describe_value(names)}"
+        )
+    for i, n in enumerate(names):
+        if not isinstance(n, str):
+            raise ArgumentTypeError(f"{name}[{i}] must be a string, got {describe_value(n)}")
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if list(names).count(n) > 1)
+        raise ConfigError(f"{name} repeats the coordinate {dup!r}")
+    return tuple(names)
+
+
 PAPER_ARM_LIMITS = (TorqueSpeedLimit(34.67, 12.21), TorqueSpeedLimit(6.45, 2.4))
 """Eq. 23 with Table I's coefficients, for the arm's joints 1 and 2."""
 
@@ -86,9 +119,11 @@ class ActuatorLimits:
     """
 
     def __init__(self, limits: Sequence[TorqueSpeedLimit], names: Sequence[str] | None = None):
-        self.limits = tuple(limits)
+        self.limits = _limit_tuple("limits", limits)
         self.names = (
-            tuple(names) if names is not None else tuple(f"q{i}" for i in range(len(limits)))
+            _name_tuple("names", names)
+            if names is not None
+            else tuple(f"q{i}" for i in range(len(self.limits)))
         )
         if len(self.names) != len(self.limits):
             raise ConfigError(f"{len(self.limits)} limits for {len(self.names)} coordinates")
@@ -103,8 +138,17 @@ class ActuatorLimits:
         """Limits by coordinate name; coordinates not named are unlimited.
 
         Raises:
+            ArgumentTypeError: names not strings, limits not a mapping of TorqueSpeedLimit.
             ConfigError: a name that is not a coordinate (the message lists them).
         """
+        names = _name_tuple("names", names)
+        if not isinstance(limits, Mapping):
+            raise ArgumentTypeError(
+                f"limits must be a mapping of coordinate name to TorqueSpeedLimit, got "
+                f"{describe_value(limits)}"
+            )
+        for key, lim in limits.items():
+            check_instance(f"limits[{key!r}]", lim, TorqueSpeedLimit)
         unknown = sorted(set(limits) - set(names))
         if unknown:
             raise ConfigError(
@@ -116,6 +160,7 @@ class ActuatorLimits:
     @classmethod
     def unlimited(cls, names: Sequence[str]) -> ActuatorLimits:
         """No limit on any coordinate."""
+        names = _name_tuple("names", names)
         return cls([TorqueSpeedLimit()] * len(names), names)
 
     def envelope(self, speed: np.ndarray) -> np.ndarray:

@@ -25,10 +25,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._validate import check_reference_inputs
 from .errors import ConfigError, UnreachableError
 from .ik import ELBOWS, PinocchioIK, TwoLinkIK
 from .ik.two_link import where
-from .trajectories.sample import PathSample, as_times
+from .trajectories.sample import PathSample
 
 __all__ = [
     "IK_CHOICES",
@@ -272,11 +273,11 @@ def joint_reference(
             time and the distance).
 
     """
+    t = check_reference_inputs(robot, t, base_path, ee_path, ik, elbow)
     if ik not in IK_CHOICES:
         raise ConfigError(f"unknown ik {ik!r}; valid: {', '.join(IK_CHOICES)}")
     if elbow not in ELBOWS:
         raise ConfigError(f"unknown elbow {elbow!r}; valid: {', '.join(ELBOWS)}")
-    t = as_times(t)
     n = t.size
     base = _base_sample(robot, t, base_path)
     ee = _sample("end-effector", ee_path.evaluate(t, base), n)

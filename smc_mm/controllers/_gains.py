@@ -4,7 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ConfigError
+from .._validate import describe_value, is_number
+from ..errors import ArgumentTypeError, ConfigError
+
+
+def _check_numeric(name: str, value) -> None:
+    """Refuse bools, strings and other non-numbers, alone or inside a sequence."""
+    entries = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    flat = np.asarray(entries, dtype=object).ravel() if len(entries) else []
+    bad = next((x for x in flat if not is_number(x)), None)
+    if bad is not None or (isinstance(value, np.ndarray) and value.dtype.kind == "b"):
+        shown = describe_value(value if bad is None else bad)
+        raise ArgumentTypeError(f"{name} must be a number or a list of numbers, got {shown}")
 
 
 def per_coordinate(value, n: int, name: str, *, positive: bool, allow_zero: bool = False):
@@ -13,6 +24,7 @@ def per_coordinate(value, n: int, name: str, *, positive: bool, allow_zero: bool
     Raises:
         ConfigError: wrong length, non-finite, or out of range (the message names the value).
     """
+    _check_numeric(name, value)
     arr = np.array(value, dtype=float, ndmin=1)
     if arr.size == 1:
         arr = np.full(n, float(arr[0]))
@@ -32,8 +44,11 @@ def check_gain(name: str, value, *, allow_zero: bool):
     """Validate a gain given as a number or a sequence; return a float or a tuple of floats.
 
     Raises:
-        ConfigError: a non-numeric, non-finite or out-of-range entry (the message names the value).
+        ArgumentTypeError: a bool, a string or another non-number (a gain of ``True`` is a
+            mistake, not 1).
+        ConfigError: a non-finite or out-of-range entry (the message names the value).
     """
+    _check_numeric(name, value)
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError):

@@ -23,6 +23,7 @@ from operator import sub as _sub
 import numpy as np
 import pinocchio as pin
 
+from .._validate import check_instance
 from ..robot import RobotModel
 
 __all__ = ["Controller"]
@@ -45,6 +46,7 @@ class Controller(abc.ABC):
     name: str = ""
 
     def __init__(self, model: RobotModel) -> None:
+        check_instance("model", model, RobotModel, "a RobotModel (the nominal model)")
         self.model = model
         self._pin_model = model.model
         self._pin_data = model.model.createData()

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
+from .._validate import check_number
+from ..errors import ArgumentTypeError, ConfigError
 from ..robot import RobotModel
 from ._gains import check_gain, per_coordinate
 from .base import Controller
@@ -43,6 +44,7 @@ class PDGains:
     @classmethod
     def critically_damped(cls, omega: float) -> PDGains:
         """K_p = omega^2, K_d = 2 omega for a natural frequency omega [rad/s] > 0."""
+        omega = check_number("omega", omega, unit="rad/s")
         if not omega > 0:
             raise ConfigError(f"omega must be > 0 rad/s, got {omega!r}")
         return cls(omega * omega, 2.0 * omega)
@@ -56,7 +58,7 @@ class ComputedTorqueController(Controller):
     def __init__(self, model: RobotModel, gains: PDGains) -> None:
         super().__init__(model)
         if not isinstance(gains, PDGains):
-            raise ConfigError(f"gains must be PDGains, got {type(gains).__name__}")
+            raise ArgumentTypeError(f"gains must be PDGains, got {type(gains).__name__}")
         n = model.nv
         self.gains = gains
         self.kp = per_coordinate(gains.kp, n, "kp", positive=True)

@@ -32,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
+from .._validate import check_str
+from ..errors import ArgumentTypeError
 from ..robot import RobotModel
 from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
 from ._gains import check_gain, per_coordinate
@@ -63,6 +64,7 @@ class SmcGains:
         object.__setattr__(
             self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
         )
+        check_str("switching", self.switching, tuple(sorted(SWITCHING_FUNCTIONS)))
         if self.switching not in SWITCHING_FUNCTIONS:
             switching_function(self.switching)  # raises with the list of valid names
 
@@ -80,7 +82,7 @@ class SlidingModeController(Controller):
     def __init__(self, model: RobotModel, gains: SmcGains) -> None:
         super().__init__(model)
         if not isinstance(gains, SmcGains):
-            raise ConfigError(f"gains must be SmcGains, got {type(gains).__name__}")
+            raise ArgumentTypeError(f"gains must be SmcGains, got {type(gains).__name__}")
         n = model.nv
         self.gains = gains
         self.lam = per_coordinate(gains.lam, n, "lambda", positive=True)

@@ -28,20 +28,22 @@ tolerance of :data:`INERTIA_RTOL`.
 
 from __future__ import annotations
 
+import inspect
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 
-from .._validate import check_instance, check_path, check_str
-from ..errors import ArgumentTypeError, UrdfError
+from .._validate import check_instance, check_path, check_str, describe_value
+from ..errors import ArgumentTypeError, ConfigError, SmcMmError, UrdfError
 
 __all__ = [
     "INERTIA_RTOL",
     "check_model_physics",
     "check_robot_arguments",
     "check_urdf_file",
+    "guard_arguments",
     "inertia_problem",
 ]
 
@@ -292,3 +294,105 @@ def check_model_physics(model, source) -> None:
         f"mostly along joint {model.names[jid]!r} (link {_body_link(model, jid)!r}); check the "
         "masses and inertias of the links it moves"
     )
+
+
+# -- arguments of RobotModel's methods ---------------------------------------------------
+# Method -> its array arguments and their sizes ("nq", "nv"; "N,nq" for a batch).  Pinocchio
+# checks sizes and types itself but raises Boost ArgumentError with a C++ signature or a
+# ValueError with a source file name; the guard turns those into our errors, and only on
+# failure, so the checks cost nothing on the hot path.
+_METHOD_ARGS = {
+    "integrate": (("q", "nq"), ("dv", "nv")),
+    "difference": (("q0", "nq"), ("q1", "nq")),
+    "mass_matrix": (("q", "nq"),),
+    "nonlinear_effects": (("q", "nq"), ("v", "nv")),
+    "inverse_dynamics": (("q", "nq"), ("v", "nv"), ("a", "nv")),
+    "forward_dynamics": (("q", "nq"), ("v", "nv"), ("tau", "nv")),
+    "frame_position": (("q", "nq"),),
+    "frame_positions": (("qs", "N,nq"),),
+    "frame_velocity": (("q", "nq"), ("v", "nv")),
+    "frame_acceleration": (("q", "nq"), ("v", "nv"), ("a", "nv")),
+    "frame_jacobian": (("q", "nq"),),
+    "frame_jacobian_dot": (("q", "nq"), ("v", "nv")),
+}
+_NAME_ARGS = {"frame_id": "name", "joint_q_index": "name", "joint_v_index": "name"}
+
+
+def _diagnose(robot, method: str, bound) -> dict:
+    """Raise our error for the first bad argument of a call; else return them as float arrays."""
+    from .._validate import check_vector
+
+    fixed = {}
+    for arg, size in _METHOD_ARGS.get(method, ()):
+        value = bound.arguments.get(arg)
+        label = f"RobotModel.{method}: {arg}"
+        if size == "N,nq":
+            try:
+                arr = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                arr = None
+            if arr is None or arr.ndim != 2 or arr.shape[1] != robot.nq:
+                shape = arr.shape if arr is not None else describe_value(value)
+                raise ConfigError(
+                    f"{label} must be an array of shape (N, nq = {robot.nq}), got {shape}"
+                )
+            fixed[arg] = arr
+            continue
+        fixed[arg] = check_vector(label, value, getattr(robot, size), finite=False, what=size)
+    if method in _NAME_ARGS:
+        check_str(f"RobotModel.{method}: {_NAME_ARGS[method]}", bound.arguments.get("name"))
+    elif bound.arguments.get("frame") is not None:
+        check_str(f"RobotModel.{method}: frame", bound.arguments["frame"])
+    return fixed
+
+
+def guard_arguments(cls):
+    """Class decorator: bad arguments to the methods above raise our errors, not Boost's.
+
+    A call that Pinocchio refuses is diagnosed: a wrong type or shape raises
+    :class:`~smc_mm.errors.ArgumentTypeError` or :class:`~smc_mm.errors.ConfigError` naming
+    the argument; valid values Pinocchio cannot take as they are (a list of floats) are
+    converted to float arrays and the call is made again.
+    """
+    import functools
+
+    for method in (*_METHOD_ARGS, *_NAME_ARGS):
+        fn = getattr(cls, method, None)
+        if fn is None:
+            continue
+        sig = inspect.signature(fn)
+
+        def make(fn=fn, method=method, sig=sig):
+            batch = method == "frame_positions"
+
+            @functools.wraps(fn)
+            def guarded(self, *args, **kwargs):
+                if batch:  # a wrong shape here gives wrong numbers, not an error: check first
+                    bound = sig.bind(self, *args, **kwargs)
+                    bound.arguments.update(_diagnose(self, method, bound))
+                    return fn(*bound.args, **bound.kwargs)
+                try:
+                    return fn(self, *args, **kwargs)
+                except SmcMmError:
+                    raise
+                except (TypeError, ValueError, RuntimeError, IndexError) as exc:
+                    try:
+                        bound = sig.bind(self, *args, **kwargs)
+                    except TypeError:
+                        raise exc from None
+                    bound.arguments.update(_diagnose(self, method, bound))
+                    try:
+                        return fn(*bound.args, **bound.kwargs)
+                    except SmcMmError:
+                        raise
+                    except (TypeError, ValueError, RuntimeError, IndexError) as again:
+                        text = str(again).strip().splitlines()
+                        raise ConfigError(
+                            f"RobotModel.{method} failed on its arguments: "
+                            f"{text[0] if text else type(again).__name__}"
+                        ) from None
+
+            return guarded
+
+        setattr(cls, method, make())
+    return cls

@@ -25,7 +25,7 @@ from ..bases import Base, base_from_kind
 from ..errors import ConfigError, FrameError, UrdfError
 from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
-from .checks import check_model_physics, check_robot_arguments, check_urdf_file
+from .checks import check_model_physics, check_robot_arguments, check_urdf_file, guard_arguments
 from .coordinates import CoordinateMap
 from .variant import ModelVariant
 
@@ -104,6 +104,7 @@ def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
         model.inertias[parent] = model.inertias[parent] + frame.placement.act(payload)
 
 
+@guard_arguments  # bad arguments to the methods raise our errors, never Boost's
 class RobotModel:
     """A mobile manipulator (or fixed arm) built from a URDF.
 

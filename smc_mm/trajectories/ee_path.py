@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import check_bool, check_str
 from ..errors import ConfigError
 from .sample import PathSample, as_times, finite_number
 
@@ -138,6 +139,8 @@ class CirclePath:
             raise ConfigError(f"radius must be > 0 m, got {self.radius!r}")
         if period <= 0:
             raise ConfigError(f"period must be > 0 s, got {self.period!r}")
+        check_str("plane", self.plane, tuple(_PLANES))
+        check_bool("moves_with_base", self.moves_with_base)
         if self.plane not in _PLANES:
             raise ConfigError(f"unknown plane {self.plane!r}; valid planes: xy, xz, yz")
         if self.direction not in (1, -1) or isinstance(self.direction, bool):

@@ -7,7 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import ConfigError
+from .._validate import describe_value, is_number
+from ..errors import ArgumentTypeError, ConfigError
 
 __all__ = ["PathSample", "as_times", "finite_number"]
 
@@ -50,11 +51,15 @@ def as_times(t) -> np.ndarray:
 
 
 def finite_number(name: str, value, unit: str) -> float:
-    """``value`` as a finite float, else ConfigError naming ``name``, the value and the unit."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a number [{unit}], got {value!r}") from None
+    """``value`` as a finite float, else an error naming ``name``, the value and the unit.
+
+    Raises:
+        ArgumentTypeError: not a real number (a string, a bool, None).
+        ConfigError: NaN or infinite.
+    """
+    if not is_number(value):
+        raise ArgumentTypeError(f"{name} must be a number [{unit}], got {describe_value(value)}")
+    x = float(value)
     if not math.isfinite(x):
         raise ConfigError(f"{name} must be finite [{unit}], got {value!r}")
     return x
