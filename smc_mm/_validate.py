@@ -25,6 +25,7 @@ __all__ = [
     "check_int",
     "check_number",
     "check_path",
+    "check_real",
     "check_reference_inputs",
     "check_str",
     "check_vector",
@@ -79,6 +80,20 @@ def check_number(
     if minimum is not None and (v <= minimum if exclusive else v < minimum):
         raise ConfigError(f"{name} must be {'>' if exclusive else '>='} {minimum:g}{u}, got {x!r}")
     return v
+
+
+def check_real(name: str, x, *, unit: str = "") -> float:
+    """``x`` as a float when it is a real number (not a bool, not a string); any value.
+
+    For callers that check the value themselves with their own message.
+
+    Raises:
+        ArgumentTypeError: not a real number.
+    """
+    if not is_number(x):
+        u = f" [{unit}]" if unit else ""
+        raise ArgumentTypeError(f"{name} must be a number{u}, got {describe_value(x)}")
+    return float(x)
 
 
 def check_int(name: str, x, *, minimum: int | None = None) -> int:
@@ -209,12 +224,13 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
 def check_reference_inputs(robot, t, base_path, ee_path, ik, elbow) -> np.ndarray:
     """Arguments of :func:`~smc_mm.reference.joint_reference`; returns the times as an array.
 
-    The times must be finite and strictly increasing (a reference is a function of time).
+    The times must be finite and never decrease (a reference is a function of time; a
+    repeated instant is allowed, it samples the same target twice).
 
     Raises:
         ArgumentTypeError: a robot that is not a RobotModel, a path without ``evaluate``, a
             non-string ``ik`` or ``elbow``, non-numeric times.
-        ConfigError: times that are not finite or not strictly increasing (names the first).
+        ConfigError: times that are not finite or that decrease (names the first).
     """
     from .robot import RobotModel
 
@@ -232,10 +248,9 @@ def check_reference_inputs(robot, t, base_path, ee_path, ik, elbow) -> np.ndarra
     check_str("elbow", elbow)
     times = check_vector("t", np.atleast_1d(t) if is_number(t) else t, what="times [s]")
     steps = np.diff(times)
-    if steps.size and not np.all(steps > 0):
-        k = int(np.argmax(~(steps > 0)))
+    if steps.size and not np.all(steps >= 0):
+        k = int(np.argmax(~(steps >= 0)))
         raise ConfigError(
-            f"t must be strictly increasing [s], got t[{k}] = {times[k]:g} then "
-            f"t[{k + 1}] = {times[k + 1]:g}"
+            f"t must not decrease [s], got t[{k}] = {times[k]:g} then t[{k + 1}] = {times[k + 1]:g}"
         )
     return times

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import check_instance, check_number, describe_value
+from ._validate import check_instance, check_real, describe_value
 from .errors import ArgumentTypeError, ConfigError
 
 __all__ = ["ActuatorLimits", "PAPER_ARM_LIMITS", "TorqueSpeedLimit"]
@@ -39,12 +39,8 @@ class TorqueSpeedLimit:
     slope: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "stall", check_number("stall", self.stall, unit="N m or N", allow_inf=True)
-        )
-        object.__setattr__(
-            self, "slope", check_number("slope", self.slope, unit="N m s/rad", allow_inf=True)
-        )
+        object.__setattr__(self, "stall", check_real("stall", self.stall, unit="N m or N"))
+        object.__setattr__(self, "slope", check_real("slope", self.slope, unit="N m s/rad"))
         if not (self.stall > 0) or np.isnan(self.stall):
             raise ConfigError(f"actuator stall torque must be > 0 (or inf), got {self.stall!r}")
         if not (np.isfinite(self.slope) and self.slope >= 0):
@@ -60,7 +56,7 @@ class TorqueSpeedLimit:
     @classmethod
     def constant(cls, tau_max: float) -> TorqueSpeedLimit:
         """A constant bound |tau| <= tau_max."""
-        return cls(check_number("tau_max", tau_max, allow_inf=True), 0.0)
+        return cls(check_real("tau_max", tau_max), 0.0)
 
     @property
     def kind(self) -> str:

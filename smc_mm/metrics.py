@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._validate import check_instance, check_number
+from ._validate import check_instance, check_real
 from .errors import ConfigError
 from .result import SimulationResult
 
@@ -78,9 +78,9 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
         ConfigError: the window is empty or ``transient`` is negative.
     """
     check_instance("result", result, SimulationResult, "a SimulationResult (from simulate())")
-    transient = check_number("transient", transient, unit="s")
+    transient = check_real("transient", transient, unit="s")
     t = result.t
-    if not transient >= 0:
+    if not (np.isfinite(transient) and transient >= 0):
         raise ConfigError(f"transient window must be >= 0 s, got {transient!r}")
     window = t >= transient - 1e-12
     if window.sum() < 2:

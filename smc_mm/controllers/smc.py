@@ -64,7 +64,7 @@ class SmcGains:
         object.__setattr__(
             self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
         )
-        check_str("switching", self.switching, tuple(sorted(SWITCHING_FUNCTIONS)))
+        check_str("switching", self.switching)
         if self.switching not in SWITCHING_FUNCTIONS:
             switching_function(self.switching)  # raises with the list of valid names
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import check_number, check_str, describe_value
+from .._validate import check_real, check_str, describe_value
 from ..errors import ArgumentTypeError, ConfigError
 
 __all__ = ["ModelVariant"]
@@ -39,7 +39,7 @@ class ModelVariant:
 
     def __post_init__(self) -> None:
         for name in ("mass_scale", "payload_mass", "payload_radius"):
-            object.__setattr__(self, name, check_number(name, getattr(self, name)))
+            object.__setattr__(self, name, check_real(name, getattr(self, name)))
         if not isinstance(self.joint_mass_scale, Mapping):
             raise ArgumentTypeError(
                 "joint_mass_scale must be a mapping of joint name to factor, got "
@@ -47,7 +47,7 @@ class ModelVariant:
             )
         for name, scale in self.joint_mass_scale.items():
             check_str("joint_mass_scale key", name)
-            check_number(f"joint_mass_scale[{name!r}]", scale)
+            check_real(f"joint_mass_scale[{name!r}]", scale)
         if not (np.isfinite(self.mass_scale) and self.mass_scale > 0):
             raise ConfigError(f"mass_scale must be a positive number, got {self.mass_scale!r}")
         for name, scale in self.joint_mass_scale.items():

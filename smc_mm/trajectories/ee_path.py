@@ -139,7 +139,7 @@ class CirclePath:
             raise ConfigError(f"radius must be > 0 m, got {self.radius!r}")
         if period <= 0:
             raise ConfigError(f"period must be > 0 s, got {self.period!r}")
-        check_str("plane", self.plane, tuple(_PLANES))
+        check_str("plane", self.plane)
         check_bool("moves_with_base", self.moves_with_base)
         if self.plane not in _PLANES:
             raise ConfigError(f"unknown plane {self.plane!r}; valid planes: xy, xz, yz")

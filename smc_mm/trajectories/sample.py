@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._validate import describe_value, is_number
+from .._validate import is_number
 from ..errors import ArgumentTypeError, ConfigError
 
 __all__ = ["PathSample", "as_times", "finite_number"]
@@ -58,7 +58,7 @@ def finite_number(name: str, value, unit: str) -> float:
         ConfigError: NaN or infinite.
     """
     if not is_number(value):
-        raise ArgumentTypeError(f"{name} must be a number [{unit}], got {describe_value(value)}")
+        raise ArgumentTypeError(f"{name} must be a number [{unit}], got {value!r}")
     x = float(value)
     if not math.isfinite(x):
         raise ConfigError(f"{name} must be finite [{unit}], got {value!r}")
