@@ -27,6 +27,7 @@ from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
 from .checks import check_model_physics, check_robot_arguments, check_urdf_file, guard_arguments
 from .coordinates import CoordinateMap
+from .limits import JointLimits, joint_limits
 from .variant import ModelVariant
 
 __all__ = ["RobotModel"]
@@ -195,6 +196,11 @@ class RobotModel:
     def nv(self) -> int:
         """Velocity size (number of tracked and actuated coordinates)."""
         return self.model.nv
+
+    @property
+    def joint_limits(self) -> JointLimits:
+        """URDF position, velocity and effort limits per coordinate (see :mod:`.limits`)."""
+        return joint_limits(self.model, self.coordinate_names)
 
     @property
     def frame_names(self) -> tuple[str, ...]:
