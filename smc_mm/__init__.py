@@ -27,6 +27,7 @@ from .controllers import (
 from .errors import (
     ConfigError,
     FrameError,
+    OutputFolderError,
     ResultFileError,
     ScenarioFileError,
     SimulationDivergedError,
@@ -57,6 +58,7 @@ __all__ = [
     "FrameError",
     "JointReference",
     "ModelVariant",
+    "OutputFolderError",
     "PDGains",
     "PathSample",
     "ResultFileError",

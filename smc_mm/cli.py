@@ -5,8 +5,13 @@ Commands::
     smc-mm paper --out DIR            the paper's four gain cases on the packaged scenario
     smc-mm run SCENARIO.toml --out DIR    any scenario file (one case, or its [[cases]])
     smc-mm replay RESULT [--html FILE]    live meshcat replay, or a standalone HTML file
+    smc-mm init [NAME] [--out FILE]       a packaged scenario file to start your own from
+    smc-mm --version
 
-Errors are one line on stderr (``error: ...``) with exit code 1; bad usage exits 2.
+``python -m smc_mm ...`` is the same.  Errors are one line on stderr (``error: ...``) with exit
+code 1; bad usage exits 2.  SIGINT, SIGTERM and SIGHUP end a command through its cleanup (an
+output folder is left as it was, a viewer's server child is stopped) with one line
+``error: interrupted (SIGTERM)`` and exit code 128 + the signal number (130, 143, 129).
 """
 
 from __future__ import annotations
@@ -22,7 +27,12 @@ __all__ = ["main"]
 
 
 def _add_output_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder: created, or replaced whole if smc_mm wrote it (or it is empty)",
+    )
     p.add_argument("--no-replay", action="store_true", help="do not write HTML replays")
     p.add_argument("--no-figures", action="store_true", help="do not write figures")
     p.add_argument(
@@ -36,12 +46,15 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .templates import add_init_parser
     from .viewer.cli import add_replay_parser
 
     parser = argparse.ArgumentParser(
         prog="smc-mm",
         description="Sliding-mode trajectory tracking of URDF mobile manipulators.",
     )
+    parser.add_argument("--version", action="version", version=f"smc-mm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser(
         "paper",
@@ -61,22 +74,19 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_options(r)
     r.set_defaults(func=_cmd_run)
     add_replay_parser(sub)
+    add_init_parser(sub)
     return parser
 
 
-def _check_out(path: Path) -> None:
+def _run_and_report(scenario, args, command: str, extra_fn=None) -> list[dict]:
     from .errors import ConfigError
-
-    if path.exists() and not path.is_dir():
-        raise ConfigError(f"--out {path} exists and is not a folder")
-
-
-def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
-    from .errors import ConfigError
+    from .output_dir import OutputFolder
     from .report import format_table, write_report
     from .runner import run_cases
 
-    _check_out(args.out)
+    folder = OutputFolder(args.out, command, what="--out", info={"scenario": scenario.name})
+    for note in folder.prepare():  # refuse a folder smc_mm did not write before simulating
+        print(f"note: {note}", file=sys.stderr, flush=True)
     if not args.replay_fps > 0:
         raise ConfigError(f"--replay-fps must be > 0, got {args.replay_fps!r}")
 
@@ -89,7 +99,7 @@ def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
     if not args.quiet:
         print("writing results, figures and replays ...", file=sys.stderr, flush=True)
     records = write_report(
-        args.out,
+        folder,
         scenario,
         runs,
         figures=not args.no_figures,
@@ -115,11 +125,11 @@ def _cmd_paper(args) -> int:
         recs = [case_record(c, r, scen.transient) for c, r in runs]
         return {"claims": [c._asdict() for c in check_claims(recs)]}
 
-    records = _run_and_report(scenario, args, claims)
+    records = _run_and_report(scenario, args, "paper", claims)
     print("\nthe paper's claims:")
     for c in check_claims(records):
         print(f"  [{'holds' if c.holds else 'FAILS'}] {c.claim}: {c.detail}")
-    print(f"\nwrote {args.out / 'metrics.json'}")
+    print(f"\nwrote {Path(args.out) / 'metrics.json'}")
     return 0
 
 
@@ -127,24 +137,30 @@ def _cmd_run(args) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    _run_and_report(scenario, args)
-    print(f"\nwrote {args.out / 'metrics.json'}")
+    _run_and_report(scenario, args, "run")
+    print(f"\nwrote {Path(args.out) / 'metrics.json'}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``smc-mm``; returns the exit code."""
+    from .signals import Interrupted, signals_as_exceptions
+
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with signals_as_exceptions():
+            return int(args.func(args) or 0)
     except SmcMmError as exc:
         msg = " ".join(str(exc).split("\n"))
         print(f"error: {msg}", file=sys.stderr)
         return 1
+    except Interrupted as exc:
+        print(f"error: interrupted ({exc.signal_name})", file=sys.stderr)
+        return exc.exit_code
     except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
+        print("error: interrupted (SIGINT)", file=sys.stderr)
         return 130
     except MemoryError as exc:  # e.g. a duration * control_rate too large to sample
         msg = " ".join(str(exc).split()) or "MemoryError"

@@ -47,3 +47,7 @@ class ResultFileError(SmcMmError, OSError):
 
 class ViewerError(SmcMmError, RuntimeError):
     """The meshcat viewer could not be started or fed (port busy, meshcat missing, ...)."""
+
+
+class OutputFolderError(ResultFileError):
+    """An output folder cannot be used: not a folder, or a folder smc_mm did not write."""

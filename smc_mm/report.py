@@ -8,8 +8,9 @@ Layout of ``OUT``::
     OUT/<case>/paths.png, torques.png, angles.png, errors.png
     OUT/<case>/replay.html      standalone meshcat replay (unless replay=False)
 
-Every file is written atomically; all simulations finish before the first file is written,
-so a run that fails leaves no output behind.
+The folder is one transaction (:class:`smc_mm.output_dir.OutputFolder`): everything is written
+in a temporary sibling that replaces ``OUT`` only once complete, so a failure or a signal leaves
+an earlier ``OUT`` as it was, and a folder smc_mm did not write is never touched.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from pathlib import Path
 from .atomic import write_text_atomic
 from .controllers import SmcGains
 from .metrics import compute_metrics
+from .output_dir import OutputFolder
 from .result import SimulationResult
 from .scenario import CaseSpec, Scenario
 
@@ -83,7 +85,7 @@ def format_table(records: Sequence[dict]) -> str:
 
 
 def write_report(
-    out_dir: str | Path,
+    out_dir: str | Path | OutputFolder,
     scenario: Scenario,
     runs: Sequence[tuple[CaseSpec, SimulationResult]],
     *,
@@ -91,13 +93,36 @@ def write_report(
     replay: bool = True,
     replay_fps: float = 30.0,
     extra: dict | None = None,
+    command: str = "report",
 ) -> list[dict]:
-    """Write metrics.json, per-case results, figures and replays; return the case records."""
-    out = Path(out_dir)
-    # Every number first: a failure here leaves no folder and no file behind.
+    """Write metrics.json, per-case results, figures and replays; return the case records.
+
+    Args:
+        out_dir: The output folder, or an :class:`~smc_mm.output_dir.OutputFolder` already
+            prepared for it (the CLI prepares one before simulating, to refuse early).
+        scenario: The scenario the runs come from.
+        runs: (case, result) pairs, in case order.
+        figures: Write the per-case figures and ``summary.png``.
+        replay: Write a standalone HTML replay per case.
+        replay_fps: Frames per second of simulated time in the replays [1/s].
+        extra: More top-level entries for metrics.json (e.g. the paper's claims).
+        command: Recorded in the folder's marker file when ``out_dir`` is a path.
+
+    Raises:
+        OutputFolderError: ``out_dir`` is a file or a folder smc_mm did not write.
+        ResultFileError, ViewerError, OSError: a file could not be written; an earlier
+            folder at ``out_dir`` is then left as it was.
+    """
+    folder = out_dir if isinstance(out_dir, OutputFolder) else OutputFolder(out_dir, command)
+    # Every number first: a failure here writes nothing at all.
     slugs = [case_slug(case, i) for i, (case, _) in enumerate(runs)]
     records = [case_record(case, result, scenario.transient) for case, result in runs]
-    out.mkdir(parents=True, exist_ok=True)
+    with folder as out:
+        _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fps, extra)
+    return records
+
+
+def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fps, extra):
     for slug, rec, (case, result) in zip(slugs, records, runs):
         rec["dir"] = slug
         rec["result_file"] = f"{slug}/result.npz"
@@ -123,4 +148,3 @@ def write_report(
     doc = {"scenario": scenario.describe(), "transient_s": scenario.transient, "cases": records}
     doc.update(extra or {})
     write_text_atomic(out / "metrics.json", json.dumps(doc, indent=2, allow_nan=True) + "\n")
-    return records

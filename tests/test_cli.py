@@ -151,7 +151,10 @@ def test_run_example_scenario(example_toml_run):
 def test_run_in_process_without_figures_or_replays(
     short_scenario, write_scenario, tmp_path, capsys
 ):
-    """main(["run", ...]) returns 0; --no-figures and --no-replay leave only data files."""
+    """main(["run", ...]) returns 0; --no-figures and --no-replay leave only data files.
+
+    (and the marker file that says smc_mm wrote the folder, see smc_mm.output_dir)
+    """
     path = write_scenario(short_scenario, "short")
     out = tmp_path / "out"
     assert (
@@ -161,8 +164,8 @@ def test_run_in_process_without_figures_or_replays(
     assert captured.err == ""
     assert "lambda=50, k=10" in captured.out
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
-    assert files == ["01_lambda50_k10/result.npz", "metrics.json"]
-    assert len(SimulationResult.load(out / files[0]).t) == 501
+    assert files == [".smc_mm-output.json", "01_lambda50_k10/result.npz", "metrics.json"]
+    assert len(SimulationResult.load(out / "01_lambda50_k10/result.npz").t) == 501
 
 
 # -- smc-mm replay ---------------------------------------------------------------------------

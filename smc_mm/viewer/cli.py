@@ -71,6 +71,9 @@ def add_replay_parser(subparsers) -> argparse.ArgumentParser:
 def run_replay(args: argparse.Namespace) -> int:
     """Run ``smc-mm replay``; returns the exit code (0).
 
+    A ``KeyboardInterrupt`` (Ctrl-C, or :class:`smc_mm.signals.Interrupted`) propagates after the
+    meshcat server child has been stopped.
+
     Raises:
         ResultFileError: the result file is missing or unreadable, or its robot cannot be
             rebuilt.
@@ -100,19 +103,18 @@ def run_replay(args: argparse.Namespace) -> int:
 
     if args.port is not None:
         check_port_free(args.port)
+    # Ctrl-C (or SIGTERM, SIGHUP: see smc_mm.signals) raises out of this block, which stops the
+    # server child; the command line then exits 128 + the signal number.
     with MeshcatServer(port=args.port) as server:
         print(f"meshcat viewer: {server.web_url}", flush=True)
         player = Replayer(result, server.visualizer(), robot=robot, fps=fps)
-        try:
-            if not args.no_wait:
-                print("waiting for a browser to open it (Ctrl-C to stop) ...", flush=True)
-                server.wait_for_browser()
-            print(
-                f"playing {player.duration:.2f} s at {speed:g}x"
-                + (" in a loop (Ctrl-C to stop)" if args.loop else ""),
-                flush=True,
-            )
-            player.play(speed=speed, loop=args.loop)
-        except KeyboardInterrupt:
-            print("stopped", flush=True)
+        if not args.no_wait:
+            print("waiting for a browser to open it (Ctrl-C to stop) ...", flush=True)
+            server.wait_for_browser()
+        print(
+            f"playing {player.duration:.2f} s at {speed:g}x"
+            + (" in a loop (Ctrl-C to stop)" if args.loop else ""),
+            flush=True,
+        )
+        player.play(speed=speed, loop=args.loop)
     return 0

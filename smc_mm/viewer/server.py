@@ -5,6 +5,11 @@ interface (tornado's ``listen(port)``).  :class:`LoopbackBridge` pins the web se
 127.0.0.1 as well, and ``python -m smc_mm.viewer.server [--port P]`` runs it, printing
 ``zmq_url=...`` and ``web_url=...`` like ``meshcat-server`` does.  :class:`MeshcatServer` starts
 that process, waits for the two lines and stops it on :meth:`~MeshcatServer.close`.
+
+No server outlives the process that started it: ``close()`` runs on every exit of a ``with``
+block (an exception, Ctrl-C, or SIGTERM/SIGHUP under :func:`smc_mm.signals.signals_as_exceptions`),
+and the child itself (``--parent-pid``) watches its parent and exits within
+:data:`WATCHDOG_PERIOD` seconds once the parent is gone, however it ended (SIGKILL included).
 """
 
 from __future__ import annotations
@@ -28,6 +33,8 @@ __all__ = ["HOST", "MeshcatServer", "check_port_free"]
 
 HOST = "127.0.0.1"
 _BUSY_EXIT = 3
+WATCHDOG_PERIOD = 0.2
+"""How often [s] the server child checks that the process that started it is still there."""
 
 
 def check_port_free(port: int) -> None:
@@ -69,7 +76,7 @@ class MeshcatServer:
         require_meshcat()
         if port is not None:
             check_port_free(port)
-        cmd = [sys.executable, "-u", "-m", "smc_mm.viewer.server"]
+        cmd = [sys.executable, "-u", "-m", "smc_mm.viewer.server", "--parent-pid", str(os.getpid())]
         if port is not None:
             cmd += ["--port", str(port)]
         env = dict(os.environ)  # the child must import this very smc_mm, installed or not
@@ -202,11 +209,37 @@ def _loopback_bridge_class():
     return LoopbackBridge
 
 
+def _watch_parent(parent_pid: int) -> None:
+    """Exit this process once ``parent_pid`` is no longer its parent (a daemon thread).
+
+    When a parent dies its children are handed to init (or a subreaper), so ``os.getppid()``
+    changes; this covers every way the parent can end, SIGKILL included.
+    """
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(WATCHDOG_PERIOD)
+        os._exit(0)
+
+    if os.getppid() != parent_pid:
+        os._exit(0)
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run a loopback meshcat server until terminated."""
+    """Run a loopback meshcat server until terminated (or until ``--parent-pid`` is gone)."""
     parser = argparse.ArgumentParser(description="meshcat server bound to 127.0.0.1 only")
     parser.add_argument("--port", type=int, default=None, help="web port (default: 7000 and up)")
+    parser.add_argument(
+        "--parent-pid",
+        type=int,
+        default=None,
+        help="exit as soon as this process is no longer our parent (it ended, even by SIGKILL)",
+    )
     args = parser.parse_args(argv)
+    if args.parent_pid is not None:
+        _watch_parent(args.parent_pid)
     bridge_cls = _loopback_bridge_class()
     try:
         bridge = bridge_cls(host=HOST, port=args.port)

@@ -1,0 +1,8 @@
+"""``python -m smc_mm ...``: the same as the ``smc-mm`` command."""
+
+import sys
+
+from .cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())

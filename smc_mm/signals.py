@@ -1,0 +1,94 @@
+"""Signals as exceptions: SIGINT, SIGTERM and SIGHUP end a command through ``finally`` blocks.
+
+Python turns only SIGINT into an exception (``KeyboardInterrupt``); SIGTERM and SIGHUP kill the
+process at once, so no cleanup runs: an output folder half built, a meshcat server child left
+running.  :func:`signals_as_exceptions` makes each of the three raise :class:`Interrupted` (a
+``KeyboardInterrupt``), so every ``with`` block unwinds, and the command line exits with
+``128 + signal number`` (130, 143, 129) after one line ``error: interrupted (SIGTERM)``.
+
+:func:`signals_deferred` holds the three signals back (blocks them at the OS level) for the few
+steps that must not be cut in two, such as the renames that put a finished output folder in
+place; a signal that arrives meanwhile is delivered when the block ends.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
+
+__all__ = ["HANDLED_SIGNALS", "Interrupted", "signals_as_exceptions", "signals_deferred"]
+
+HANDLED_SIGNALS: tuple[signal.Signals, ...] = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+"""The signals turned into :class:`Interrupted`: SIGINT (Ctrl-C), SIGTERM (kill), SIGHUP."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A command was stopped by a signal (``except KeyboardInterrupt`` catches it too).
+
+    Attributes:
+        signum: The signal number.
+        exit_code: The conventional exit status of a process ended by it, ``128 + signum``.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
+
+    @property
+    def signal_name(self) -> str:
+        """``"SIGINT"``, ``"SIGTERM"``, ..."""
+        return signal.Signals(self.signum).name
+
+    @property
+    def exit_code(self) -> int:
+        """``128 + signum``: 130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP."""
+        return 128 + self.signum
+
+
+@contextlib.contextmanager
+def signals_as_exceptions() -> Iterator[None]:
+    """Raise :class:`Interrupted` on the first SIGINT, SIGTERM or SIGHUP; ignore later ones.
+
+    Later signals are ignored so that the cleanup the first one started is not cut short.  The
+    previous handlers are restored on exit.  Outside the main thread (where Python cannot set
+    handlers) this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    fired: list[int] = []
+
+    def handler(signum, frame):
+        if fired:
+            return
+        fired.append(signum)
+        raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, handler) for s in HANDLED_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, old in previous.items():
+            signal.signal(s, old if old is not None else signal.SIG_DFL)
+
+
+@contextlib.contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP back inside the block; deliver them after it.
+
+    Uses ``pthread_sigmask`` where the platform has it (a no-op elsewhere).  SIGKILL cannot be
+    held back: what it can leave behind is handled by :mod:`smc_mm.output_dir`'s recovery.
+    """
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:  # pragma: no cover - not POSIX
+        yield
+        return
+    old = mask(signal.SIG_BLOCK, HANDLED_SIGNALS)
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, old)
