@@ -144,7 +144,7 @@ def _cmd_run(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``smc-mm``; returns the exit code."""
-    from .signals import Interrupted, signals_as_exceptions
+    from .signals import signals_as_exceptions
 
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
@@ -152,23 +152,51 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with signals_as_exceptions():
             return int(args.func(args) or 0)
-    except SmcMmError as exc:
+    except BaseException as exc:
+        code = _report(exc)
+        if code is None:
+            raise
+        return code
+
+
+def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The signal behind ``exc``: itself, one it was raised while handling, or ``None``.
+
+    A signal can cut an import or a write in two; cleanup code that then fails raises a second
+    exception "during handling of" the first.  That is still an interruption, not a bug.
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _report(exc: BaseException) -> int | None:
+    """Print the one error line of ``exc`` and return the exit code; ``None`` for a bug."""
+    from .signals import Interrupted
+
+    stop = _interruption(exc)
+    if isinstance(stop, Interrupted):
+        print(f"error: interrupted ({stop.signal_name})", file=sys.stderr)
+        return stop.exit_code
+    if stop is not None:
+        print("error: interrupted (SIGINT)", file=sys.stderr)
+        return 130
+    if isinstance(exc, SmcMmError):
         msg = " ".join(str(exc).split("\n"))
         print(f"error: {msg}", file=sys.stderr)
         return 1
-    except Interrupted as exc:
-        print(f"error: interrupted ({exc.signal_name})", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("error: interrupted (SIGINT)", file=sys.stderr)
-        return 130
-    except MemoryError as exc:  # e.g. a duration * control_rate too large to sample
+    if isinstance(exc, MemoryError):  # e.g. a duration * control_rate too large to sample
         msg = " ".join(str(exc).split()) or "MemoryError"
         print(f"error: out of memory: {msg}", file=sys.stderr)
         return 1
-    except OSError as exc:
+    if isinstance(exc, OSError):
         print(f"error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         return 1
+    return None
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -58,6 +58,7 @@ MARKER = ".smc_mm-output.json"
 
 MARKER_FORMAT = "smc_mm-output"
 _MARKER_VERSION = 1
+_IN_USE: set[str] = set()  # temporary folders this process is writing now (never stale)
 _SIBLING = re.compile(r"^\.(?P<name>.+)\.smc-mm-(?P<kind>tmp|old)-(?P<pid>\d+)-(?P<tag>[0-9a-f]+)$")
 
 
@@ -168,6 +169,7 @@ class OutputFolder:
         self.notes: list[str] = []
         self.temp: Path | None = None
         self._temp_text = ""
+        self._aside_text = ""
         self._made_parents: list[Path] = []
 
     # -- checks --------------------------------------------------------------------------
@@ -221,7 +223,9 @@ class OutputFolder:
             if not m or m["name"] != name or not entry.is_dir(follow_symlinks=False):
                 continue
             pid = int(m["pid"])
-            if _process_alive(pid):
+            if entry.path in _IN_USE:
+                continue
+            if pid != os.getpid() and _process_alive(pid):
                 self._note(f"left {entry.path} alone: process {pid} that made it is running")
                 continue
             stale.append((m["kind"], Path(entry.path)))
@@ -236,7 +240,7 @@ class OutputFolder:
         for _, p in stale:
             shutil.rmtree(p, ignore_errors=True)
             if not p.exists():
-                self._note(f"removed {p.name}, left by a run that was killed")
+                self._note(f"removed {p.name}, left behind by an earlier run that did not finish")
         return list(self.notes)
 
     def prepare(self) -> list[str]:
@@ -257,6 +261,7 @@ class OutputFolder:
                 self._temp_text = str(temp)
                 os.mkdir(temp, 0o777)
                 self.temp = temp
+                _IN_USE.add(str(temp))
         except BaseException as exc:
             self._remove_made_parents()
             self._reraise_retargeted(exc)
@@ -298,6 +303,7 @@ class OutputFolder:
             self.check()
             leftover = self._swap_into_place(temp, parent)
             self.temp = None
+            _IN_USE.discard(str(temp))
             self._made_parents.clear()
             if leftover is not None:
                 shutil.rmtree(leftover, ignore_errors=True)
@@ -318,6 +324,7 @@ class OutputFolder:
             self._durable(parent, undo=lambda: _exchange(temp, target))
             return temp
         aside = parent / _sibling_name(target.name, "old")
+        self._aside_text = str(aside)
         os.rename(target, aside)
         try:
             os.rename(temp, target)
@@ -346,6 +353,7 @@ class OutputFolder:
             if self.temp is not None:
                 shutil.rmtree(self.temp, ignore_errors=True)
                 if not self.temp.exists():
+                    _IN_USE.discard(str(self.temp))
                     self.temp = None
             self._remove_made_parents()
 
@@ -401,8 +409,11 @@ class OutputFolder:
             os.close(fd)
 
     def _reraise_retargeted(self, exc: BaseException) -> None:
-        """Re-raise ``exc`` naming :attr:`path` where it named the temporary folder."""
-        renamed = retarget_error(exc, self._temp_text, str(self.path))
+        """Re-raise ``exc`` naming :attr:`path` where it named the temporary folder or target."""
+        renamed = None
+        for old in (self._temp_text, self._aside_text, str(self.target)):
+            again = retarget_error(renamed or exc, old, str(self.path))
+            renamed = again if again is not None else renamed
         if renamed is not None:
             raise renamed.with_traceback(exc.__traceback__) from None
 

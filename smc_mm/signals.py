@@ -6,9 +6,9 @@ running.  :func:`signals_as_exceptions` makes each of the three raise :class:`In
 ``KeyboardInterrupt``), so every ``with`` block unwinds, and the command line exits with
 ``128 + signal number`` (130, 143, 129) after one line ``error: interrupted (SIGTERM)``.
 
-:func:`signals_deferred` holds the three signals back (blocks them at the OS level) for the few
-steps that must not be cut in two, such as the renames that put a finished output folder in
-place; a signal that arrives meanwhile is delivered when the block ends.
+:func:`signals_deferred` holds the three signals back for the few steps that must not be cut in
+two, such as the renames that put a finished output folder in place; a signal that arrives
+meanwhile is delivered when the block ends.
 """
 
 from __future__ import annotations
@@ -80,15 +80,31 @@ def signals_as_exceptions() -> Iterator[None]:
 def signals_deferred() -> Iterator[None]:
     """Hold SIGINT, SIGTERM and SIGHUP back inside the block; deliver them after it.
 
-    Uses ``pthread_sigmask`` where the platform has it (a no-op elsewhere).  SIGKILL cannot be
-    held back: what it can leave behind is handled by :mod:`smc_mm.output_dir`'s recovery.
+    Inside the block each of them is only recorded; at its end the previous handlers are put
+    back and each recorded signal is raised again (``signal.raise_signal``), so it then does
+    what it would have done (raise :class:`Interrupted`, ``KeyboardInterrupt``, or end the
+    process).  Python runs signal handlers in the main thread only, so a block in another thread
+    is never cut by one and needs no deferral.  SIGKILL cannot be held back: what it can leave
+    behind is handled by :mod:`smc_mm.output_dir`'s recovery.
     """
-    mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None:  # pragma: no cover - not POSIX
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = mask(signal.SIG_BLOCK, HANDLED_SIGNALS)
+    pending: list[int] = []
+
+    def hold(signum, frame):
+        pending.append(signum)
+
+    previous = {}
+    for s in HANDLED_SIGNALS:
+        old = signal.getsignal(s)
+        if old is not None:  # None: a handler set outside Python, leave it alone
+            previous[s] = old
+            signal.signal(s, hold)
     try:
         yield
     finally:
-        mask(signal.SIG_SETMASK, old)
+        for s, old in previous.items():
+            signal.signal(s, old)
+        for s in dict.fromkeys(pending):
+            signal.raise_signal(s)

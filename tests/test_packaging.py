@@ -54,3 +54,19 @@ def test_installed_wheel_finds_its_urdf(wheel, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.split() == ["True", "True"]
+
+
+def test_installed_wheel_starts_a_scenario_of_ones_own(wheel, tmp_path):
+    """From the wheel alone, `python -m smc_mm init paper` prints the packaged scenario."""
+    target = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(target)
+    proc = subprocess.run(
+        [sys.executable, "-m", "smc_mm", "init", "paper"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"},
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout == zipfile.ZipFile(wheel).read("smc_mm/scenarios/paper.toml").decode()
