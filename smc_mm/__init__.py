@@ -2,14 +2,17 @@
 
 Layers, each importing only those below it:
 
+0. used by every layer: :mod:`~smc_mm.errors`, :mod:`~smc_mm.atomic` (whole-or-nothing file
+   writes), :mod:`~smc_mm.signals` (SIGINT/SIGTERM/SIGHUP as exceptions);
 1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
    :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`;
 2. robot model (Pinocchio): :mod:`~smc_mm.robot`, :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
    :mod:`~smc_mm.reference`;
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
    :mod:`~smc_mm.simulator`;
-4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.runner`, :mod:`~smc_mm.report`,
-   :mod:`~smc_mm.paper`;
+4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
+   :mod:`~smc_mm.runner`, :mod:`~smc_mm.output_dir` (transactional output folders),
+   :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`;
 5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat),
    :mod:`~smc_mm.cli`.
 """
