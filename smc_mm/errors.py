@@ -63,5 +63,9 @@ class ViewerError(SmcMmError, RuntimeError):
     """The meshcat viewer could not be started or fed (port busy, meshcat missing, ...)."""
 
 
+class OutputFolderError(ResultFileError):
+    """An output folder cannot be used: not a folder, or a folder smc_mm did not write."""
+
+
 class ExecutorError(SmcMmError, ConnectionError):
     """A sweep executor cannot start or lost its workers (Dask scheduler away, pool broken)."""

@@ -1,6 +1,6 @@
 """``smc-mm sweep``: run every missing chunk of a sweep, then assemble its output folder.
 
-Output folder (complete or absent; see :mod:`.store` for how it is built)::
+Output folder (complete, or as it was before; see :mod:`.store` for how it is built)::
 
     OUT/sweep.json                  marker: spec hash, seed, case and chunk counts
     OUT/chunks/chunk_*.json         the records, chunk by chunk (what a resume reads)
@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import json
 import secrets
+import sys
 import time
 from pathlib import Path
 
 from ..atomic import write_text_atomic
 from ..errors import ConfigError
+from ..output_dir import OutputFolder
 from ..scenario import Scenario
 from .cases import case_index, n_chunks, sweep_cases
 from .engine import SweepContext, flatten_metrics, metric_columns, run_full
@@ -104,11 +106,15 @@ def run_sweep(
     digest = spec_hash(scenario)
     store = SweepStore(out)
     work_marker = store.check(digest, scenario.source)
-    done_marker = store.complete()
-    if done_marker is not None:
+    if store.complete() is not None:  # this very sweep, finished
+        store.remove()  # a work folder left by a kill after the output was in place
         summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
         summary["already_complete"] = True
         return summary
+    folder = OutputFolder(out, "sweep", what="--out", info={"sweep_hash": digest})
+    for note in folder.prepare():  # refuses a folder smc_mm did not write, before any work
+        if not quiet:
+            print(f"note: {note}", file=stream or sys.stderr, flush=True)
     seed = spec.seed
     if work_marker is not None:
         seed = work_marker.get("seed")
@@ -147,27 +153,29 @@ def run_sweep(
         finally:
             progress.close()
         run_s = time.perf_counter() - t_run
-        summary = _assemble(ctx, store, sizes, keep, figures, digest, seed, executor)
-        summary["timings"] = {
-            "wall_s": time.perf_counter() - t_start,
-            "chunks_s": run_s,
-            "chunk_compute_s": compute[0],
-            "chunks_run": len(missing),
-            "chunks_resumed": len(sizes) - len(missing),
-            "cases_per_s": todo / run_s if run_s > 0 and todo else None,
-        }
-        write_text_atomic(store.work / "summary.json", json.dumps(summary, indent=2) + "\n")
-        store.finalise()
+        with folder as tmp:
+            store.copy_into(tmp)
+            summary = _assemble(ctx, store, tmp, sizes, keep, figures, digest, seed, executor)
+            summary["timings"] = {
+                "wall_s": time.perf_counter() - t_start,
+                "chunks_s": run_s,
+                "chunk_compute_s": compute[0],
+                "chunks_run": len(missing),
+                "chunks_resumed": len(sizes) - len(missing),
+                "cases_per_s": todo / run_s if run_s > 0 and todo else None,
+            }
+            write_text_atomic(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
+        store.remove()
     finally:
         store.close()
         executor.close()
     return summary
 
 
-def _assemble(ctx, store, sizes, keep, figures, digest, seed, executor) -> dict:
+def _assemble(ctx, store, folder, sizes, keep, figures, digest, seed, executor) -> dict:
     spec = ctx.scenario.sweep
     df = build_table(store.records(sizes), spec.names, metric_columns(ctx.coordinates, ctx.joints))
-    files = write_table(df, store.work)
+    files = write_table(df, folder)
     best, worst = best_worst(df)
     kept = []
     for case, outcome in run_full(ctx, keep_indices(keep, spec.n_cases, best, worst)):
@@ -175,8 +183,7 @@ def _assemble(ctx, store, sizes, keep, figures, digest, seed, executor) -> dict:
         if isinstance(outcome, Exception):
             entry["error"] = str(outcome)
         else:
-            folder = store.work / "cases" / case.id
-            outcome.save(folder / "result.npz")
+            outcome.save(folder / "cases" / case.id / "result.npz")
             from ..metrics import compute_metrics
 
             flat = flatten_metrics(compute_metrics(outcome, ctx.scenario.transient).to_dict())
@@ -189,7 +196,7 @@ def _assemble(ctx, store, sizes, keep, figures, digest, seed, executor) -> dict:
     if figures:
         from ..plotting.sweep import save_sweep_figures
 
-        files += save_sweep_figures(df, spec, store.work, failure_col="status")
+        files += save_sweep_figures(df, spec, folder, failure_col="status")
     return summarise(
         df,
         spec.names,

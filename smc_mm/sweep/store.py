@@ -6,8 +6,10 @@ While a sweep runs, its chunks live in a work folder beside the output, named
     .<out>.sweep-partial/sweep.json                the marker: spec hash, seed, sizes
     .<out>.sweep-partial/chunks/chunk_000000.json  records of cases [0, B), written atomically
 
-When every chunk is in, the table, summary and pictures are written into it and the whole
-folder is renamed to ``<out>`` in one step, so ``<out>`` is either absent or complete.  The
+When every chunk is in, the output folder is written as one transaction
+(:class:`~smc_mm.output_dir.OutputFolder`): table, summary, pictures, kept cases and a copy of
+the chunks are built in a temporary sibling and moved to ``<out>`` in one step, so ``<out>``
+is either as it was or complete; then the work folder is deleted.  The
 spec hash is the SHA-256 of the canonical JSON of the scenario's parsed table (``[sweep]``
 included, its ``keep`` list excepted: it changes no chunk), the URDF's bytes and the package
 version; a run whose hash differs from the folder's is refused.
@@ -20,6 +22,7 @@ import fcntl
 import hashlib
 import json
 import os
+import shutil
 from pathlib import Path
 
 from ..atomic import write_text_atomic
@@ -74,29 +77,24 @@ class SweepStore:
     def check(self, digest: str, source: str) -> dict | None:
         """Refuse an output or work folder holding another sweep; return the work marker.
 
+        (A folder smc_mm did not write is refused by :class:`~smc_mm.output_dir.OutputFolder`.)
+
         Raises:
-            ConfigError: the folders hold a different sweep, or ``out`` is not a sweep folder.
+            ConfigError: ``out`` or the work folder holds a different sweep.
         """
-        if self.out.exists():
-            if not self.out.is_dir():
-                raise ConfigError(f"--out {self.out} exists and is not a folder")
-            final = read_marker(self.out)
-            if final is None and any(self.out.iterdir()):
-                raise ConfigError(
-                    f"--out {self.out} is a folder smc-mm sweep did not write; choose another --out"
-                )
-            if final is not None and final.get("hash") != digest:
-                raise ConfigError(
-                    f"--out {self.out} holds a different sweep (spec hash "
-                    f"{final.get('hash', '?')[:12]}, {source} has {digest[:12]}); "
-                    "choose another --out"
-                )
+        final = self.complete()
+        if final is not None and final.get("hash") != digest:
+            raise ConfigError(
+                f"--out {self.out} holds a different sweep (spec hash "
+                f"{str(final.get('hash', '?'))[:12]}, {source} has {digest[:12]}); "
+                "choose another --out"
+            )
         work = read_marker(self.work) if self.work.is_dir() else None
         if work is not None and work.get("hash") != digest:
             raise ConfigError(
                 f"{source} changed since the interrupted sweep in {self.work} began (spec hash "
-                f"{work.get('hash', '?')[:12]} there, {digest[:12]} now); restore the file, or "
-                f"delete {self.work} to start over"
+                f"{str(work.get('hash', '?'))[:12]} there, {digest[:12]} now); restore the file, "
+                f"or delete {self.work} to start over"
             )
         return work
 
@@ -165,14 +163,17 @@ class SweepStore:
             out += recs
         return out
 
-    def finalise(self) -> None:
-        """Move the finished work folder to ``out`` in one rename."""
+    def copy_into(self, folder: Path) -> None:
+        """Hard-link (or copy) the marker and every chunk into ``folder`` (the final output)."""
+        (folder / "chunks").mkdir(exist_ok=True)
+        for src in [self.work / MARKER, *sorted(self.chunks.glob("chunk_*.json"))]:
+            dst = folder / src.relative_to(self.work)
+            try:
+                os.link(src, dst)
+            except OSError:
+                shutil.copy2(src, dst)
+
+    def remove(self) -> None:
+        """Delete the work folder (once its output is in place)."""
         self.close()
-        with contextlib.suppress(OSError):
-            (self.work / ".lock").unlink()
-        if self.out.is_dir():  # an empty folder (checked) or a finished copy of this sweep
-            if read_marker(self.out) is None:
-                self.out.rmdir()
-            else:
-                raise ConfigError(f"--out {self.out} appeared while the sweep ran")
-        os.replace(self.work, self.out)
+        shutil.rmtree(self.work, ignore_errors=True)
