@@ -194,8 +194,10 @@ def _base_sample(robot, t: np.ndarray, base_path) -> PathSample:
             raise ConfigError("robot has a fixed base: base_path must be None")
         zero = np.zeros((n, 3))
         return PathSample(zero, zero.copy(), zero.copy())
-    if kind != "planar" or robot.coords.planar is None:
-        raise ConfigError(f"joint_reference supports bases 'planar' and 'fixed', got {kind!r}")
+    if kind not in ("planar", "diff_drive") or robot.coords.planar is None:
+        raise ConfigError(
+            f"joint_reference supports bases 'planar', 'diff_drive' and 'fixed', got {kind!r}"
+        )
     if base_path is None:
         raise ConfigError("robot has a planar base: give a base_path (x, y, yaw over time)")
     return _sample("base", base_path.evaluate(t), n)
@@ -291,5 +293,14 @@ def joint_reference(
         arm = pik.solve(ee, base if robot.base.nv else None, t)
         solver = "pinocchio"
     nb = robot.base.nv
-    parts = [np.hstack([b[:, :nb], a]) for b, a in zip(base, arm)]
+    parts = [np.zeros((n, robot.nv)) for _ in range(3)]
+    for part, b, a in zip(parts, base, arm):
+        part[:, :nb] = b[:, :nb]
+        part[:, robot.arm_v_index] = a
+    if getattr(robot, "rolling", None) is not None:  # diff-drive wheels: the ideal rolling
+        from .bases.diff_drive_reference import wheel_reference
+
+        wheels = np.asarray(robot.rolling.wheel_v)
+        for part, w in zip(parts, wheel_reference(robot.rolling, t, base)):
+            part[:, wheels] = w
     return JointReference(t, parts[0], parts[1], parts[2], ee, base, solver)

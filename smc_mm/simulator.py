@@ -23,6 +23,7 @@ from .errors import ConfigError, SimulationDivergedError
 from .integrators import INTEGRATORS, PlantStepper
 from .result import SimulationResult
 from .robot import RobotModel
+from .rolling_plant import RollingPlantStepper
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -151,13 +152,15 @@ def simulate(
         )
 
     cm = plant.coords
-    stepper = PlantStepper(
-        plant.model,
-        actuators.stall,
-        actuators.slope,
-        config.integrator,
-        None if cm.planar is None else cm.planar[1],
-    )
+    planar_v = None if cm.planar is None else cm.planar[1]
+    if plant.rolling is not None:  # diff-drive base: the reduced (rolling) dynamics
+        stepper = RollingPlantStepper(
+            plant.model, plant.rolling, actuators.stall, actuators.slope, config.integrator
+        )
+    else:
+        stepper = PlantStepper(
+            plant.model, actuators.stall, actuators.slope, config.integrator, planar_v
+        )
     # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
     # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
     Qs: list[np.ndarray] = []
@@ -176,7 +179,11 @@ def simulate(
     model, data = plant.model, stepper.data
     aba, integrate = pin.aba, pin.integrate
     applied = stepper.applied
-    fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    fast = (
+        config.integrator == "semi_implicit_euler"
+        and config.substeps == 1
+        and plant.rolling is None
+    )
     step = stepper.step
     substeps = config.substeps
     last = n - 1

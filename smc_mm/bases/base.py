@@ -18,10 +18,22 @@ class Base(abc.ABC):
 
     kind: str = ""
     coordinate_names: tuple[str, ...] = ()
+    wheel_joints: tuple[str, ...] = ()
 
     @abc.abstractmethod
     def root_joint(self):
         """The Pinocchio joint model to add at the URDF root, or ``None`` to weld it."""
+
+    def bind(self, model, urdf_path=None):
+        """Constraints this base puts on a loaded model (``None``: none, the base is holonomic).
+
+        A differential-drive base returns its :class:`~smc_mm.bases.DiffDriveProjection`.
+        """
+        return None
+
+    def options(self) -> dict:
+        """Constructor arguments beyond the kind, as plain data (empty for most kinds)."""
+        return {}
 
     @property
     def nv(self) -> int:
@@ -32,19 +44,25 @@ class Base(abc.ABC):
         return f"{type(self).__name__}()"
 
 
-def base_from_kind(kind: str) -> Base:
-    """Build a base from its scenario name.
+def base_from_kind(kind: str, options: dict | None = None) -> Base:
+    """Build a base from its scenario name (and, for ``diff_drive``, its options).
 
     Raises:
-        ConfigError: ``kind`` is not one of :data:`BASE_KINDS`.
+        ConfigError: ``kind`` is not one of :data:`BASE_KINDS`, or options for a kind without.
     """
+    from .diff_drive import DiffDriveBase
     from .fixed import FixedBase
     from .planar import PlanarBase
 
+    if kind == "diff_drive":
+        return DiffDriveBase.from_options(options or {})
     table = {"planar": PlanarBase, "fixed": FixedBase}
     if kind not in table:
-        raise ConfigError(f"unknown base kind {kind!r}; valid kinds: {', '.join(sorted(table))}")
+        valid = ", ".join(sorted([*table, "diff_drive"]))
+        raise ConfigError(f"unknown base kind {kind!r}; valid kinds: {valid}")
+    if options:
+        raise ConfigError(f"base kind {kind!r} takes no options, got {sorted(options)}")
     return table[kind]()
 
 
-BASE_KINDS = ("fixed", "planar")
+BASE_KINDS = ("diff_drive", "fixed", "planar")

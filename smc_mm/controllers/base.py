@@ -60,6 +60,12 @@ class Controller(abc.ABC):
         self._nb = 3 if self._planar else 0
         self._cm = cm
         self._base_state: tuple | None = None  # (q, v, c, s, vx, vy, wz) of tracking_error
+        # A diff-drive base: errors and feedback in reduced coordinates (controllers/rolling.py).
+        self._rolling = None
+        if getattr(model, "rolling", None) is not None:
+            from .rolling import RollingFeedback
+
+            self._rolling = RollingFeedback(model, self._pin_model, self._pin_data)
 
     # -- errors in tracked coordinates ------------------------------------------------
     # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
@@ -100,13 +106,27 @@ class Controller(abc.ABC):
             ed = list(map(_sub, vl, zd_ref))
         return e, ed
 
+    def reference_errors(self, q, v, z_ref, zd_ref, zdd_ref):
+        """(e, edot, zdd_d) as lists of nv floats: :meth:`tracking_error` and the reference
+        acceleration, or, on a diff-drive base, the reduced-coordinate errors of
+        :mod:`smc_mm.controllers.rolling` (wheel-rate errors against Kanayama's law)."""
+        if self._rolling is not None:
+            return self._rolling.errors(q, v, z_ref, zd_ref, zdd_ref)
+        e, ed = self.tracking_error(q, v, z_ref, zd_ref)
+        if not isinstance(zdd_ref, list):
+            zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
+        return e, ed, zdd_ref
+
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
         """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
 
         A list ``u`` is modified in place.  On the fast path the base rotation and velocity
         are reused from a :meth:`tracking_error` call on the same ``q`` and ``v`` objects
-        (the same state), else read from ``q`` and ``v``.
+        (the same state), else read from ``q`` and ``v``.  On a diff-drive base, Eq. 12 in
+        reduced coordinates: tau = S^T RNEA(q, v, S u) (root entries 0).
         """
+        if self._rolling is not None:
+            return self._rolling.inverse_dynamics(q, v, u)
         if self._planar:
             if self._fast and isinstance(u, list):
                 state = self._base_state
@@ -142,6 +162,17 @@ class Controller(abc.ABC):
     def sliding_variables(self, e: np.ndarray, ed: np.ndarray) -> np.ndarray:
         """Sliding variables for error histories (N, nv); NaN for laws without a surface."""
         return np.full(np.shape(e), np.nan)
+
+    def _mask_unsurfaced(self, s: np.ndarray) -> np.ndarray:
+        """NaN on the coordinates whose surface is not a function of (e, edot) histories.
+
+        On a diff-drive base the wheels' surfaces are on rates against Kanayama's law (known
+        only inside the loop) and the base coordinates have none.
+        """
+        if self._rolling is not None:
+            s = np.array(s, dtype=float)
+            s[..., self._rolling.unsurfaced] = np.nan
+        return s
 
     @abc.abstractmethod
     def describe(self) -> dict:

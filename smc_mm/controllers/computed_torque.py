@@ -66,9 +66,7 @@ class ComputedTorqueController(Controller):
 
     def compute(self, q, v, z_ref, zd_ref, zdd_ref) -> np.ndarray:
         """Computed-torque PD law at one state."""
-        e, ed = self.tracking_error(q, v, z_ref, zd_ref)
-        if not isinstance(zdd_ref, list):
-            zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
+        e, ed, zdd_ref = self.reference_errors(q, v, z_ref, zd_ref, zdd_ref)
         u = [dd - kd * b - kp * a for dd, a, b, kp, kd in zip(zdd_ref, e, ed, self._kp, self._kd)]
         return self.inverse_dynamics(q, v, u)
 

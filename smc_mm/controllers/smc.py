@@ -96,9 +96,7 @@ class SlidingModeController(Controller):
 
     def compute(self, q, v, z_ref, zd_ref, zdd_ref) -> np.ndarray:
         """Torque of the sliding-mode law at one state (see module docs)."""
-        e, ed = self.tracking_error(q, v, z_ref, zd_ref)
-        if not isinstance(zdd_ref, list):
-            zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
+        e, ed, zdd_ref = self.reference_errors(q, v, z_ref, zd_ref, zdd_ref)
         phi = self._phi_scalar
         lam, k, ib = self._lam, self._k, self._inv_boundary_l
         n = len(e)
@@ -114,8 +112,8 @@ class SlidingModeController(Controller):
         return self.inverse_dynamics(q, v, u)
 
     def sliding_variables(self, e: np.ndarray, ed: np.ndarray) -> np.ndarray:
-        """S = edot + lambda e for error histories (N, nv)."""
-        return ed + self.lam * e
+        """S = edot + lambda e for error histories (N, nv) (NaN where not defined by them)."""
+        return self._mask_unsurfaced(ed + self.lam * e)
 
     def describe(self) -> dict:
         """Law name, gains (per coordinate) and switching function."""

@@ -100,7 +100,7 @@ class PinocchioIK:
         self._joint1_id = robot.model.getJointId(self.joint1)
 
     def _full(self, z_base, z_arm) -> np.ndarray:
-        z = np.empty(self.robot.nv)
+        z = np.zeros(self.robot.nv)  # joints outside the arm (wheels) at 0
         z[: self.nb] = z_base if self.nb else ()
         z[self.arm] = z_arm
         return z

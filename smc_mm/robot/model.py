@@ -145,6 +145,8 @@ class RobotModel:
         self.ee_frame_id = self.model.getFrameId(ee_frame)
         _apply_variant(self.model, self.variant, self.ee_frame_id)
         self.data = self.model.createData()
+        # Non-holonomic bases (diff_drive) bind their rolling constraint to the model here.
+        self.rolling = self.base.bind(self.model, self.urdf_path)
         self.coords = CoordinateMap.from_model(self.model)
         names: list[str] = []
         for jid in range(1, self.model.njoints):
@@ -164,7 +166,7 @@ class RobotModel:
 
     def describe(self) -> dict:
         """Plain data that rebuilds this model (stored in result files)."""
-        return {
+        out = {
             "urdf": packaged_reference(self.urdf_path),
             "base": self.base.kind,
             "ee_frame": self.ee_frame,
@@ -175,12 +177,16 @@ class RobotModel:
                 "payload_radius": self.variant.payload_radius,
             },
         }
+        if self.base.options():
+            out["base_options"] = self.base.options()
+        return out
 
     @classmethod
     def from_description(cls, desc: dict) -> RobotModel:
         """Inverse of :meth:`describe` (``package://smc_mm/...`` URDFs resolve in this install)."""
         urdf = resolve_packaged(desc["urdf"])
-        return cls(urdf, desc["base"], desc["ee_frame"], ModelVariant(**desc["variant"]))
+        base = base_from_kind(desc["base"], desc.get("base_options"))
+        return cls(urdf, base, desc["ee_frame"], ModelVariant(**desc["variant"]))
 
     # -- sizes and index maps ----------------------------------------------------------
     @property
@@ -200,8 +206,10 @@ class RobotModel:
 
     @property
     def arm_joint_names(self) -> tuple[str, ...]:
-        """Names of the non-root joints (the arm's actuated joints)."""
-        return tuple(n for n in self.model.names[1:] if n != "root_joint")
+        """Names of the non-root joints (the arm's actuated joints; a diff-drive base's wheels
+        are not arm joints)."""
+        wheels = self.base.wheel_joints
+        return tuple(n for n in self.model.names[1:] if n != "root_joint" and n not in wheels)
 
     @property
     def base_v_index(self) -> np.ndarray:
@@ -210,8 +218,16 @@ class RobotModel:
 
     @property
     def arm_v_index(self) -> np.ndarray:
-        """V indices of the arm joints."""
+        """V indices of the arm joints (without a diff-drive base's wheels)."""
+        if self.rolling is not None:
+            wheels = set(self.rolling.wheel_v)
+            return np.array([i for i in range(self.base.nv, self.nv) if i not in wheels], np.intp)
         return np.arange(self.base.nv, self.nv, dtype=np.intp)
+
+    @property
+    def wheel_v_index(self) -> np.ndarray:
+        """V indices of the (right, left) wheels of a diff-drive base (empty otherwise)."""
+        return np.array(self.rolling.wheel_v if self.rolling is not None else (), np.intp)
 
     def joint_q_index(self, name: str) -> int:
         """First q index of a joint."""
@@ -223,7 +239,10 @@ class RobotModel:
 
     @property
     def actuated_v_index(self) -> np.ndarray:
-        """Indices into v driven by actuators (all of them for a holonomic or fixed base)."""
+        """Indices into v driven by actuators (all of them for a holonomic or fixed base; the
+        wheels and the arm for a diff-drive base, whose planar root is unactuated)."""
+        if self.rolling is not None:
+            return self.rolling.reduced_index.copy()
         return np.arange(self.nv, dtype=np.intp)
 
     def index_map(self) -> dict[str, tuple[slice, slice]]:

@@ -1,0 +1,139 @@
+r"""Eq. 12's feedback in reduced coordinates, for a differential-drive base.
+
+Used by every :class:`~smc_mm.controllers.Controller` whose model has a diff-drive base
+(``model.rolling`` set).  Per control step:
+
+1. **Base path to wheel-speed references.**  Kanayama's law (:mod:`smc_mm.bases.kanayama`) runs
+   on the MEASURED base pose: the reference posture is the base path's sample (tracked
+   coordinates base x, y, yaw of the reference, moved to the axle midpoint :math:`c`), the
+   measured one comes from :math:`q`; it returns :math:`(v_d, \omega_d)` and their exact time
+   derivatives, turned into wheel rates :math:`\eta_d = (\omega_{r,d}, \omega_{l,d})` and
+   :math:`\dot\eta_d` by the inverse of :math:`V, \Omega` (``DiffDriveProjection.wheel_rates``).
+2. **Errors in reduced coordinates.**  The wheels are velocity-controlled: their position error
+   is set to 0 and their rate error is :math:`\dot e_w = \eta - \eta_d`, so the sliding
+   surface of a wheel is :math:`s_w = \eta - \eta_d` and the law's desired acceleration becomes
+   :math:`u_w = \dot\eta_d - \lambda s_w - k\varphi(s_w/\Phi)` (SMC; :math:`\dot s_w = -\lambda
+   s_w - k\varphi` with a perfect model) or :math:`u_w = \dot\eta_d - K_d s_w` (computed
+   torque).  Arm joints keep :math:`e = q_r - q_{r,d}`, :math:`s = \dot e + \lambda e`.  The
+   base coordinates have no surface (their entries of :math:`u` are unused).
+3. **Feedback.**  :math:`\tau = Q^{-1}(P u - \xi) = S^T(M S u + h) = S^T\,\mathrm{RNEA}(q, v,
+   S u)` with :math:`u` the reduced desired acceleration (every non-root entry); one RNEA call,
+   :math:`Q = S^T B = I` and :math:`\dot S = 0` (module docs of :mod:`smc_mm.bases.diff_drive`).
+   The root entries of the returned torque are 0 (the root is unactuated).
+
+Plain floats per step, as in :mod:`smc_mm.controllers.base`.
+"""
+
+from __future__ import annotations
+
+import math
+from operator import sub as _sub
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["RollingFeedback"]
+
+
+class RollingFeedback:
+    """Tracking errors and inverse dynamics of a controller on a diff-drive model.
+
+    Args:
+        model: The controller's nominal :class:`~smc_mm.robot.RobotModel` (``rolling`` set).
+        pin_model, pin_data: Its Pinocchio model and the controller's own data.
+    """
+
+    def __init__(self, model, pin_model, pin_data) -> None:
+        proj = model.rolling
+        self.projection = proj
+        self._pin_model, self._pin_data = pin_model, pin_data
+        self.nv = model.nv
+        self._ir, self._il = proj.wheel_v
+        self._cx, self._cy = (float(x) for x in proj.axle)
+        self._cb, self._sb = math.cos(proj._beta), math.sin(proj._beta)
+        self._R, self._b = proj.radius, proj.half_track
+        self._sr, self._sl = proj.signs
+        (self._s0r, self._s0l), (self._s1r, self._s1l), (self._s2r, self._s2l) = proj._sb
+        self._law = proj.law.commands
+        # Arm coordinates: (v index, q index) of 1-dof joints, (v index, cos index, sin index) of
+        # continuous ones.
+        cm = model.coords
+        ang = {int(iv): (int(c), int(s)) for iv, c, s in zip(cm.z_ang, cm.cos_idx, cm.sin_idx)}
+        lin = {int(iv): int(iq) for iv, iq in zip(cm.z_lin, cm.q_lin)}
+        self._arm_lin = [(i, lin[i]) for i in model.arm_v_index.tolist() if i in lin]
+        self._arm_ang = [(i, *ang[i]) for i in model.arm_v_index.tolist() if i in ang]
+        self.unsurfaced = np.array([0, 1, 2, self._ir, self._il], dtype=np.intp)
+        self.wheel_reference = (0.0, 0.0, 0.0, 0.0)  # (eta_r, eta_l, deta_r, deta_l) last step
+
+    def wheel_references(self, ql, vl, zr, zdr, zddr):
+        """Wheel-rate references (eta_r, eta_l) and their rates from Kanayama's law [rad/s(^2)]."""
+        x, y, c, s = ql[0], ql[1], ql[2], ql[3]
+        R, b, sr, sl = self._R, self._b, self._sr, self._sl
+        wr_m, wl_m = vl[self._ir], vl[self._il]
+        V = 0.5 * R * (sr * wr_m + sl * wl_m)
+        W = 0.5 * R * (sr * wr_m - sl * wl_m) / b
+        cx, cy, cb, sb = self._cx, self._cy, self._cb, self._sb
+        psi_r = zr[2]
+        c0, s0 = math.cos(psi_r), math.sin(psi_r)
+        rcx, rcy = c0 * cx - s0 * cy, s0 * cx + c0 * cy
+        w_r, a_r = zdr[2], zddr[2]
+        vrx, vry = zdr[0] - w_r * rcy, zdr[1] + w_r * rcx
+        arx = zddr[0] - a_r * rcy - w_r * w_r * rcx
+        ary = zddr[1] + a_r * rcx - w_r * w_r * rcy
+        ch, sh = c * cb - s * sb, s * cb + c * sb
+        chr_, shr = c0 * cb - s0 * sb, s0 * cb + c0 * sb
+        v_r = chr_ * vrx + shr * vry
+        lat = -shr * vrx + chr_ * vry
+        vr_dot = chr_ * arx + shr * ary + w_r * lat
+        px, py = x + c * cx - s * cy, y + s * cx + c * cy
+        v_d, w_d, vd_dot, wd_dot = self._law(
+            px, py, ch, sh, V, W, zr[0] + rcx, zr[1] + rcy, chr_, shr, v_r, w_r, vr_dot, a_r
+        )
+        ref = (
+            (v_d + b * w_d) / (sr * R),
+            (v_d - b * w_d) / (sl * R),
+            (vd_dot + b * wd_dot) / (sr * R),
+            (vd_dot - b * wd_dot) / (sl * R),
+        )
+        self.wheel_reference = ref
+        return ref
+
+    def errors(self, q, v, z_ref, zd_ref, zdd_ref):
+        """(e, edot, zdd_d): three lists of nv floats in reduced coordinates (module docs)."""
+        if not isinstance(z_ref, list):
+            z_ref = np.asarray(z_ref, dtype=float).tolist()
+            zd_ref = np.asarray(zd_ref, dtype=float).tolist()
+        if not isinstance(zdd_ref, list):
+            zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
+        ql, vl = q.tolist(), v.tolist()
+        er, el, ddr, ddl = self.wheel_references(ql, vl, z_ref, zd_ref, zdd_ref)
+        n = self.nv
+        e = [0.0] * n
+        ed = list(map(_sub, vl, zd_ref))
+        zdd = list(zdd_ref)
+        for i, iq in self._arm_lin:
+            e[i] = ql[iq] - z_ref[i]
+        for i, ic, is_ in self._arm_ang:
+            e[i] = (math.atan2(ql[is_], ql[ic]) - z_ref[i] + math.pi) % (2.0 * math.pi) - math.pi
+        ir, il = self._ir, self._il
+        ed[0] = ed[1] = ed[2] = 0.0
+        zdd[0] = zdd[1] = zdd[2] = 0.0
+        ed[ir], ed[il] = vl[ir] - er, vl[il] - el
+        zdd[ir], zdd[il] = ddr, ddl
+        return e, ed, zdd
+
+    def inverse_dynamics(self, q, v, u) -> np.ndarray:
+        """Tau = S^T RNEA(q, v, S u) for reduced desired accelerations u (root entries ignored)."""
+        ir, il = self._ir, self._il
+        a = np.array(u, dtype=float)
+        ur, ul = float(a[ir]), float(a[il])
+        a[0] = self._s0r * ur + self._s0l * ul
+        a[1] = self._s1r * ur + self._s1l * ul
+        a[2] = self._s2r * ur + self._s2l * ul
+        f = pin.rnea(self._pin_model, self._pin_data, q, v, a)
+        f0, f1, f2 = float(f[0]), float(f[1]), float(f[2])
+        tau = f.copy()
+        tau[ir] += self._s0r * f0 + self._s1r * f1 + self._s2r * f2
+        tau[il] += self._s0l * f0 + self._s1l * f1 + self._s2l * f2
+        tau[0] = tau[1] = tau[2] = 0.0
+        return tau

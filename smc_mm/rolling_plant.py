@@ -1,0 +1,45 @@
+r"""The plant of a differential-drive robot: reduced dynamics, rolling without slip by construction.
+
+The state is Pinocchio's :math:`(q, v)` with :math:`v = S\nu` always (see
+:mod:`smc_mm.bases.diff_drive`): the reduced velocity :math:`\nu` (wheel rates and arm rates) is
+what evolves, by the reduced forward dynamics
+
+.. math:: S^T M S\, \dot\nu = S^T (B\,\mathrm{clip}(\tau) - h(q, S\nu)), \qquad \dot v = S \dot\nu,
+
+and :math:`q` is advanced on the manifold by ``pin.integrate(model, q, S ν dt)``.  Both
+integrators of :mod:`smc_mm.integrators` combine accelerations linearly
+(:math:`v^+ = v + h\sum_i b_i \dot v_i`), and every :math:`\dot v_i = S\dot\nu_i` lies in the range
+of the constant :math:`S`, so :math:`v^+` does too: the lateral velocity of the axle and the
+wheels' slip stay at rounding level over a whole run.  The wheel angles are ordinary continuous
+joints of the model, so they are states and turn in the replay.
+
+One class, one step: :meth:`RollingPlantStepper.step` maps (state, held torque, dt) to the next
+state, with the same interface as :class:`~smc_mm.integrators.PlantStepper` (a batched engine may
+call it per case or vectorise :meth:`DiffDriveProjection.acceleration`).
+"""
+
+from __future__ import annotations
+
+from .integrators import PlantStepper
+
+__all__ = ["RollingPlantStepper"]
+
+
+class RollingPlantStepper(PlantStepper):
+    """A :class:`~smc_mm.integrators.PlantStepper` whose acceleration obeys the rolling constraint.
+
+    Args:
+        model: Pinocchio model of the true plant (planar root, wheels, arm).
+        projection: Its :class:`~smc_mm.bases.DiffDriveProjection` (``RobotModel.rolling``).
+        stall, slope: Actuator envelope coefficients per velocity entry (root entries unused).
+        integrator: ``"semi_implicit_euler"`` or ``"rk4"``.
+        planar_v: First v index of the planar root joint (0).
+    """
+
+    def __init__(self, model, projection, stall, slope, integrator: str, planar_v=0) -> None:
+        super().__init__(model, stall, slope, integrator, planar_v)
+        self.projection = projection
+
+    def acceleration(self, q, v, tau):
+        """dv/dt = S dnu/dt of the constrained plant under command tau (clipped at speed v)."""
+        return self.projection.acceleration(self.model, self.data, q, v, self.applied(tau, v))
