@@ -199,8 +199,14 @@ def _base_sample(robot, t: np.ndarray, base_path) -> PathSample:
             f"joint_reference supports bases 'planar', 'diff_drive' and 'fixed', got {kind!r}"
         )
     if base_path is None:
-        raise ConfigError("robot has a planar base: give a base_path (x, y, yaw over time)")
-    return _sample("base", base_path.evaluate(t), n)
+        raise ConfigError(f"robot has a {kind} base: give a base_path (x, y, yaw over time)")
+    sample = _sample("base", base_path.evaluate(t), n)
+    if getattr(robot, "rolling", None) is not None:  # the path is the axle midpoint's
+        from .bases.diff_drive_reference import axle_path_to_root, check_base_path
+
+        sample = axle_path_to_root(robot.rolling, sample)
+        check_base_path(robot.rolling, t, sample)
+    return sample
 
 
 def _relative_target(ee: PathSample, base: PathSample, o1: np.ndarray) -> PathSample:

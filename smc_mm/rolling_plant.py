@@ -20,6 +20,9 @@ call it per case or vectorise :meth:`DiffDriveProjection.acceleration`).
 
 from __future__ import annotations
 
+import numpy as np
+import pinocchio as pin
+
 from .integrators import PlantStepper
 
 __all__ = ["RollingPlantStepper"]
@@ -39,7 +42,45 @@ class RollingPlantStepper(PlantStepper):
     def __init__(self, model, projection, stall, slope, integrator: str, planar_v=0) -> None:
         super().__init__(model, stall, slope, integrator, planar_v)
         self.projection = projection
+        self._A = projection.A
+        self._zero3 = np.zeros(3)
+        self._tau = np.zeros(model.nv)  # B tau: the root entries stay 0 (unactuated)
+        if integrator == "semi_implicit_euler":
+            self.step = self._step_euler  # the hot loop calls stepper.step
+
+    def euler_step(self, q, v, tau, h: float):
+        """One semi-implicit Euler step (the default integrator): v+ = v + h S dnu, q+ = q (+) h v+.
+
+        The hot-loop form of :meth:`step` for one substep (one C++ call for the dynamics).
+        """
+        tau = self.applied(tau, v)
+        buf = self._tau
+        buf[3:] = tau[3:]
+        a = pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)
+        a *= h
+        v = v + a
+        return pin.integrate(self.model, q, h * v), v
+
+    def step(self, q, v, tau, h: float, substeps: int = 1):
+        """(q, v) after ``substeps`` steps of size h / substeps with torque tau held."""
+        if substeps == 1 and self.integrator == "semi_implicit_euler":
+            return self.euler_step(q, v, tau, h)
+        return super().step(q, v, tau, h, substeps)
+
+    def _step_euler(self, q, v, tau, h: float, substeps: int = 1):
+        """:meth:`step` for the default integrator, one call less per control step."""
+        if substeps != 1:
+            return super().step(q, v, tau, h, substeps)
+        tau = self.applied(tau, v)
+        buf = self._tau
+        buf[3:] = tau[3:]
+        a = pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)
+        a *= h
+        v = v + a
+        return pin.integrate(self.model, q, h * v), v
 
     def acceleration(self, q, v, tau):
         """dv/dt = S dnu/dt of the constrained plant under command tau (clipped at speed v)."""
-        return self.projection.acceleration(self.model, self.data, q, v, self.applied(tau, v))
+        buf = self._tau
+        buf[3:] = self.applied(tau, v)[3:]
+        return pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)

@@ -89,14 +89,21 @@ class SimulationConfig:
 
 
 def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, zd_offset=None):
-    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates."""
+    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates.
+
+    On a diff-drive base the base rates follow from the wheel rates (v0 = S nu0, rolling
+    without slip); offsets of the base rates are then ignored, those of the wheels act.
+    """
     z0 = np.array(reference.z[0], dtype=float)
     zd0 = np.array(reference.zd[0], dtype=float)
     if z_offset is not None:
         z0 = z0 + np.asarray(z_offset, dtype=float)
     if zd_offset is not None:
         zd0 = zd0 + np.asarray(zd_offset, dtype=float)
-    return robot.coords.configuration(z0), robot.coords.velocity(z0, zd0)
+    v0 = robot.coords.velocity(z0, zd0)
+    if getattr(robot, "rolling", None) is not None:
+        v0 = robot.rolling.velocity(v0[3:])
+    return robot.coords.configuration(z0), v0
 
 
 def simulate(
@@ -150,6 +157,13 @@ def simulate(
         raise ConfigError(
             f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}"
         )
+    if plant.rolling is not None:
+        slip = plant.rolling.A @ v
+        if not np.all(np.abs(slip) < 1e-9):
+            raise ConfigError(
+                "initial velocity v0 does not roll without slip: lateral, right and left wheel "
+                f"slip {np.round(slip, 6).tolist()} m/s; build it as robot.rolling.velocity(nu)"
+            )
 
     cm = plant.coords
     planar_v = None if cm.planar is None else cm.planar[1]
@@ -179,6 +193,7 @@ def simulate(
     model, data = plant.model, stepper.data
     aba, integrate = pin.aba, pin.integrate
     applied = stepper.applied
+    # the inlined ABA step below is the holonomic plant's; a rolling plant steps itself
     fast = (
         config.integrator == "semi_implicit_euler"
         and config.substeps == 1

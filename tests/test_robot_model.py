@@ -207,7 +207,8 @@ def test_unknown_frame_raises_frame_error_listing_frames(robot):
 
 def test_unknown_base_kind_raises_config_error():
     """An unknown base kind raises ConfigError listing the valid kinds."""
-    with pytest.raises(ConfigError, match="unknown base kind 'omni'; valid kinds: fixed, planar"):
+    valid = "valid kinds: diff_drive, fixed, planar"
+    with pytest.raises(ConfigError, match=f"unknown base kind 'omni'; {valid}"):
         RobotModel(URDF, base="omni")
 
 

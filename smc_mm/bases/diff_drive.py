@@ -138,7 +138,8 @@ class DiffDriveProjection:
         if jids[0] == jids[1]:
             raise ConfigError(f"the two wheel joints are the same joint {right!r}")
         root = model.getJointId("root_joint") if model.existJointName("root_joint") else 0
-        if root == 0 or model.joints[root].idx_v != 0 or "Planar" not in model.joints[root].shortname():
+        planar = root != 0 and "Planar" in model.joints[root].shortname()
+        if not planar or model.joints[root].idx_v != 0:
             raise ConfigError("a diff_drive base needs the planar root joint first in the model")
         axes, centres = [], []
         for name, jid in zip((right, left), jids):
@@ -217,7 +218,7 @@ class DiffDriveProjection:
         return np.asarray(nu, dtype=float) @ self.S.T
 
     def body_rates(self, w_right, w_left):
-        """Forward speed V [m/s] of the axle midpoint and yaw rate Omega [rad/s] from wheel rates."""
+        """Forward speed V [m/s] of the axle midpoint and yaw rate W [rad/s] from wheel rates."""
         (sr, sl), R, b = self.signs, self.radius, self.half_track
         return 0.5 * R * (sr * w_right + sl * w_left), 0.5 * R * (sr * w_right - sl * w_left) / b
 
@@ -247,6 +248,10 @@ class DiffDriveProjection:
         are ignored, the root is unactuated).
 
         Args:
+            model: The Pinocchio model this projection was bound to.
+            data: Its data (overwritten).
+            q: Configuration (nq,).
+            v: Velocity (nv,), in the range of S.
             tau: Generalized forces (nv,) [N m]; only the wheel and arm entries act.
         """
         tau = np.array(tau, dtype=float)
@@ -332,8 +337,10 @@ class DiffDriveBase(Base):
                     raise ConfigError(
                         f"unknown wheel joint {name!r}; joints: {', '.join(model.names[1:])}"
                     )
-            found = [_urdf_wheel_radius(Path(urdf_path), n) if urdf_path else None
-                     for n in self.wheel_joints]
+            found = [
+                _urdf_wheel_radius(Path(urdf_path), n) if urdf_path else None
+                for n in self.wheel_joints
+            ]
             if found[0] is None:
                 raise ConfigError(
                     f"no wheel radius: the link of {self.right_wheel_joint!r} has no cylinder in "
@@ -346,7 +353,11 @@ class DiffDriveBase(Base):
                     f"{radius!r} m; it must be > 0 (or give radius)"
                 )
         return DiffDriveProjection(
-            model, self.right_wheel_joint, self.left_wheel_joint, radius, self.half_track,
+            model,
+            self.right_wheel_joint,
+            self.left_wheel_joint,
+            radius,
+            self.half_track,
             self.tracking,
         )
 

@@ -23,10 +23,39 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["check_base_path", "wheel_reference"]
+__all__ = ["axle_path_to_root", "check_base_path", "wheel_reference"]
 
 LATERAL_TOL = 1e-6  # [m/s]
 SPEED_TOL = 1e-9  # [m/s]
+
+
+def axle_path_to_root(projection, axle):
+    r"""The root frame's path (x, y, yaw) from the path of the axle midpoint and its heading.
+
+    A diff-drive scenario's base path is followed by the axle midpoint :math:`P` with heading
+    :math:`\theta` (the unicycle point); the root frame then sits at
+    :math:`p = P - R(\psi) c`, :math:`\psi = \theta - \beta`, so
+    :math:`\dot p = \dot P - \dot\psi R J c` and
+    :math:`\ddot p = \ddot P - \ddot\psi R J c + \dot\psi^2 R c`.  Identity when the axle
+    midpoint is the root origin and the wheels turn about the base y axis (the paper robot,
+    TIAGo).
+    """
+    P, V, A = (np.array(x, dtype=float) for x in axle)
+    cx, cy = (float(x) for x in projection.axle)
+    beta = projection._beta
+    if cx == 0.0 and cy == 0.0 and beta == 0.0:
+        return type(axle)(P, V, A)
+    psi, w, al = P[:, 2] - beta, V[:, 2], A[:, 2]
+    c, s = np.cos(psi), np.sin(psi)
+    rcx, rcy = c * cx - s * cy, s * cx + c * cy  # R c
+    P[:, 0] -= rcx
+    P[:, 1] -= rcy
+    P[:, 2] = psi
+    V[:, 0] += w * rcy  # - w R J c = - w (-rcy, rcx)
+    V[:, 1] -= w * rcx
+    A[:, 0] += al * rcy + w * w * rcx
+    A[:, 1] += -al * rcx + w * w * rcy
+    return type(axle)(P, V, A)
 
 
 def _axle_motion(projection, base):

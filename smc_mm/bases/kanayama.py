@@ -47,9 +47,6 @@ from ..errors import ConfigError
 
 __all__ = ["KanayamaLaw"]
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
-
 
 @dataclass(frozen=True)
 class KanayamaLaw:
@@ -78,13 +75,20 @@ class KanayamaLaw:
         """Commanded forward speed, yaw rate and their time derivatives.
 
         Args:
-            x, y: Measured position of the unicycle point [m].
-            c, s: Cosine and sine of the measured heading theta.
-            v, w: Measured forward speed [m/s] and yaw rate [rad/s].
-            xr, yr: Reference position [m].
-            cr, sr: Cosine and sine of the reference heading.
-            vr, wr: Reference forward speed [m/s] and yaw rate [rad/s].
-            vr_dot, wr_dot: Their time derivatives [m/s^2, rad/s^2].
+            x: Measured x of the unicycle point [m].
+            y: Measured y [m].
+            c: Cosine of the measured heading theta.
+            s: Sine of the measured heading.
+            v: Measured forward speed [m/s].
+            w: Measured yaw rate [rad/s].
+            xr: Reference x [m].
+            yr: Reference y [m].
+            cr: Cosine of the reference heading.
+            sr: Sine of the reference heading.
+            vr: Reference forward speed [m/s].
+            wr: Reference yaw rate [rad/s].
+            vr_dot: Its rate of change [m/s^2].
+            wr_dot: Reference yaw acceleration [rad/s^2].
 
         Returns:
             ``(v_d, w_d, v_d_dot, w_d_dot)`` [m/s, rad/s, m/s^2, rad/s^2].
@@ -92,9 +96,8 @@ class KanayamaLaw:
         dx, dy = xr - x, yr - y
         ex = c * dx + s * dy
         ey = -s * dx + c * dy
-        # e_theta = theta_r - theta from the cosines and sines, wrapped to (-pi, pi]
-        et = math.atan2(sr * c - cr * s, cr * c + sr * s)
-        cet, set_ = math.cos(et), math.sin(et)
+        # cos and sin of e_theta = theta_r - theta (only they enter the law: no wrapping needed)
+        cet, set_ = cr * c + sr * s, sr * c - cr * s
         kx, ky, kt = self.kx, self.ky, self.ktheta
         lat = ky * ey + kt * set_
         v_d = vr * cet + kx * ex

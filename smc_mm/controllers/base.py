@@ -66,6 +66,10 @@ class Controller(abc.ABC):
             from .rolling import RollingFeedback
 
             self._rolling = RollingFeedback(model, self._pin_model, self._pin_data)
+        # Coordinates the law acts on (a diff-drive base's root has no surface: it is unactuated)
+        self._active = (
+            model.actuated_v_index.tolist() if self._rolling is not None else list(range(self._nv))
+        )
 
     # -- errors in tracked coordinates ------------------------------------------------
     # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
@@ -107,9 +111,12 @@ class Controller(abc.ABC):
         return e, ed
 
     def reference_errors(self, q, v, z_ref, zd_ref, zdd_ref):
-        """(e, edot, zdd_d) as lists of nv floats: :meth:`tracking_error` and the reference
-        acceleration, or, on a diff-drive base, the reduced-coordinate errors of
-        :mod:`smc_mm.controllers.rolling` (wheel-rate errors against Kanayama's law)."""
+        """Errors and desired acceleration (e, edot, zdd_d), three lists of nv floats.
+
+        :meth:`tracking_error` and the reference acceleration, or, on a diff-drive base, the
+        reduced-coordinate errors of :mod:`smc_mm.controllers.rolling` (wheel-rate errors
+        against Kanayama's law).
+        """
         if self._rolling is not None:
             return self._rolling.errors(q, v, z_ref, zd_ref, zdd_ref)
         e, ed = self.tracking_error(q, v, z_ref, zd_ref)

@@ -55,6 +55,8 @@ class RollingFeedback:
         self._sr, self._sl = proj.signs
         (self._s0r, self._s0l), (self._s1r, self._s1l), (self._s2r, self._s2l) = proj._sb
         self._law = proj.law.commands
+        self._kr, self._kl = 1.0 / (self._sr * self._R), 1.0 / (self._sl * self._R)
+        self._centred = self._cx == 0.0 and self._cy == 0.0 and proj._beta == 0.0
         # Arm coordinates: (v index, q index) of 1-dof joints, (v index, cos index, sin index) of
         # continuous ones.
         cm = model.coords
@@ -66,34 +68,48 @@ class RollingFeedback:
         self.wheel_reference = (0.0, 0.0, 0.0, 0.0)  # (eta_r, eta_l, deta_r, deta_l) last step
 
     def wheel_references(self, ql, vl, zr, zdr, zddr):
-        """Wheel-rate references (eta_r, eta_l) and their rates from Kanayama's law [rad/s(^2)]."""
-        x, y, c, s = ql[0], ql[1], ql[2], ql[3]
+        """Wheel-rate references (eta_r, eta_l) and their rates from Kanayama's law [rad/s(^2)].
+
+        Args:
+            ql: Measured configuration (list of nq floats).
+            vl: Measured velocity (list of nv floats).
+            zr: Reference coordinates (base x, y, yaw first).
+            zdr: Their rates.
+            zddr: Their accelerations.
+        """
+        c, s = ql[2], ql[3]
         R, b, sr, sl = self._R, self._b, self._sr, self._sl
         wr_m, wl_m = vl[self._ir], vl[self._il]
         V = 0.5 * R * (sr * wr_m + sl * wl_m)
         W = 0.5 * R * (sr * wr_m - sl * wl_m) / b
-        cx, cy, cb, sb = self._cx, self._cy, self._cb, self._sb
         psi_r = zr[2]
         c0, s0 = math.cos(psi_r), math.sin(psi_r)
-        rcx, rcy = c0 * cx - s0 * cy, s0 * cx + c0 * cy
         w_r, a_r = zdr[2], zddr[2]
-        vrx, vry = zdr[0] - w_r * rcy, zdr[1] + w_r * rcx
-        arx = zddr[0] - a_r * rcy - w_r * w_r * rcx
-        ary = zddr[1] + a_r * rcx - w_r * w_r * rcy
-        ch, sh = c * cb - s * sb, s * cb + c * sb
-        chr_, shr = c0 * cb - s0 * sb, s0 * cb + c0 * sb
+        if self._centred:  # axle midpoint at the base origin, forward = base x (the usual case)
+            px, py, pxr, pyr = ql[0], ql[1], zr[0], zr[1]
+            vrx, vry, arx, ary = zdr[0], zdr[1], zddr[0], zddr[1]
+            ch, sh, chr_, shr = c, s, c0, s0
+        else:
+            cx, cy, cb, sb = self._cx, self._cy, self._cb, self._sb
+            rcx, rcy = c0 * cx - s0 * cy, s0 * cx + c0 * cy
+            px, py = ql[0] + c * cx - s * cy, ql[1] + s * cx + c * cy
+            pxr, pyr = zr[0] + rcx, zr[1] + rcy
+            vrx, vry = zdr[0] - w_r * rcy, zdr[1] + w_r * rcx
+            arx = zddr[0] - a_r * rcy - w_r * w_r * rcx
+            ary = zddr[1] + a_r * rcx - w_r * w_r * rcy
+            ch, sh = c * cb - s * sb, s * cb + c * sb
+            chr_, shr = c0 * cb - s0 * sb, s0 * cb + c0 * sb
         v_r = chr_ * vrx + shr * vry
-        lat = -shr * vrx + chr_ * vry
-        vr_dot = chr_ * arx + shr * ary + w_r * lat
-        px, py = x + c * cx - s * cy, y + s * cx + c * cy
+        vr_dot = chr_ * arx + shr * ary + w_r * (chr_ * vry - shr * vrx)
         v_d, w_d, vd_dot, wd_dot = self._law(
-            px, py, ch, sh, V, W, zr[0] + rcx, zr[1] + rcy, chr_, shr, v_r, w_r, vr_dot, a_r
+            px, py, ch, sh, V, W, pxr, pyr, chr_, shr, v_r, w_r, vr_dot, a_r
         )
+        bw, bwd = b * w_d, b * wd_dot
         ref = (
-            (v_d + b * w_d) / (sr * R),
-            (v_d - b * w_d) / (sl * R),
-            (vd_dot + b * wd_dot) / (sr * R),
-            (vd_dot - b * wd_dot) / (sl * R),
+            (v_d + bw) * self._kr,
+            (v_d - bw) * self._kl,
+            (vd_dot + bwd) * self._kr,
+            (vd_dot - bwd) * self._kl,
         )
         self.wheel_reference = ref
         return ref
@@ -123,17 +139,20 @@ class RollingFeedback:
         return e, ed, zdd
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """Tau = S^T RNEA(q, v, S u) for reduced desired accelerations u (root entries ignored)."""
+        """Tau = S^T RNEA(q, v, S u) for reduced desired accelerations u (root entries ignored).
+
+        A list ``u`` is modified in place.
+        """
         ir, il = self._ir, self._il
-        a = np.array(u, dtype=float)
-        ur, ul = float(a[ir]), float(a[il])
-        a[0] = self._s0r * ur + self._s0l * ul
-        a[1] = self._s1r * ur + self._s1l * ul
-        a[2] = self._s2r * ur + self._s2l * ul
-        f = pin.rnea(self._pin_model, self._pin_data, q, v, a)
-        f0, f1, f2 = float(f[0]), float(f[1]), float(f[2])
-        tau = f.copy()
-        tau[ir] += self._s0r * f0 + self._s1r * f1 + self._s2r * f2
-        tau[il] += self._s0l * f0 + self._s1l * f1 + self._s2l * f2
-        tau[0] = tau[1] = tau[2] = 0.0
-        return tau
+        if not isinstance(u, list):
+            u = np.asarray(u, dtype=float).tolist()
+        ur, ul = u[ir], u[il]
+        u[0] = self._s0r * ur + self._s0l * ul
+        u[1] = self._s1r * ur + self._s1l * ul
+        u[2] = self._s2r * ur + self._s2l * ul
+        f = pin.rnea(self._pin_model, self._pin_data, q, v, np.array(u)).tolist()
+        f0, f1, f2 = f[0], f[1], f[2]
+        f[ir] += self._s0r * f0 + self._s1r * f1 + self._s2r * f2
+        f[il] += self._s0l * f0 + self._s1l * f1 + self._s2l * f2
+        f[0] = f[1] = f[2] = 0.0
+        return np.array(f)

@@ -102,7 +102,7 @@ class SlidingModeController(Controller):
         n = len(e)
         u = [0.0] * n
         s = [0.0] * n
-        for i in range(n):
+        for i in self._active:
             li = lam[i]
             edi = ed[i]
             si = edi + li * e[i]

@@ -206,8 +206,7 @@ class RobotModel:
 
     @property
     def arm_joint_names(self) -> tuple[str, ...]:
-        """Names of the non-root joints (the arm's actuated joints; a diff-drive base's wheels
-        are not arm joints)."""
+        """Names of the non-root joints (the arm's; a diff-drive base's wheels are not)."""
         wheels = self.base.wheel_joints
         return tuple(n for n in self.model.names[1:] if n != "root_joint" and n not in wheels)
 
@@ -239,8 +238,11 @@ class RobotModel:
 
     @property
     def actuated_v_index(self) -> np.ndarray:
-        """Indices into v driven by actuators (all of them for a holonomic or fixed base; the
-        wheels and the arm for a diff-drive base, whose planar root is unactuated)."""
+        """Indices into v driven by actuators.
+
+        All of them for a holonomic or fixed base; the wheels and the arm for a diff-drive
+        base, whose planar root is unactuated.
+        """
         if self.rolling is not None:
             return self.rolling.reduced_index.copy()
         return np.arange(self.nv, dtype=np.intp)

@@ -1,0 +1,181 @@
+r"""Curved base paths whose yaw follows the direction of travel (what a differential drive can do).
+
+Both have closed-form first and second derivatives and a yaw equal to the heading of the
+velocity, so the base never moves sideways:
+
+- :class:`BaseArcPath`: a circle arc at constant speed;
+- :class:`SCurvePath`: one period of a sine (an S) along a straight line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from .sample import PathSample, as_times, finite_number
+
+__all__ = ["BaseArcPath", "SCurvePath"]
+
+
+def _start(value) -> tuple[float, float]:
+    try:
+        pair = tuple(value)
+    except TypeError:
+        pair = (value,)
+    if len(pair) != 2:
+        raise ConfigError(f"point must be (x, y) [m], got {value!r}")
+    return tuple(finite_number("point", s, "m") for s in pair)
+
+
+@dataclass(frozen=True)
+class BaseArcPath:
+    r"""Base drives along a circle of radius r about ``center`` at constant speed V.
+
+    .. math::
+        \varphi = \varphi_0 + d\,V t / r, \quad (x, y) = c + r(\cos\varphi, \sin\varphi),
+        \quad \psi = \varphi + d\,\pi/2, \quad \dot\psi = d V / r,
+
+    with :math:`d = \pm 1` (+1 counter-clockwise).
+
+    Attributes:
+        center: Circle centre (x, y) [m].
+        radius: r [m], > 0.
+        speed: V [m/s], >= 0.
+        start_angle: :math:`\varphi_0` [rad] of the start point seen from the centre.
+        direction: +1 (counter-clockwise, turning left) or -1.
+
+    Raises:
+        ConfigError: a non-finite value, radius <= 0, speed < 0 or a bad direction.
+    """
+
+    center: tuple[float, float] = (0.0, 1.0)
+    radius: float = 1.0
+    speed: float = 0.1
+    start_angle: float = -math.pi / 2
+    direction: int = 1
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _start(self.center))
+        radius = finite_number("radius", self.radius, "m")
+        speed = finite_number("speed", self.speed, "m/s")
+        if radius <= 0:
+            raise ConfigError(f"arc radius must be > 0 m, got {self.radius!r}")
+        if speed < 0:
+            raise ConfigError(f"speed must be >= 0 m/s, got {self.speed!r}")
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise ConfigError(f"direction must be 1 or -1, got {self.direction!r}")
+        object.__setattr__(self, "radius", radius)
+        object.__setattr__(self, "speed", speed)
+        start = finite_number("start_angle", self.start_angle, "rad")
+        object.__setattr__(self, "start_angle", start)
+
+    def evaluate(self, t) -> PathSample:
+        """Base pose (x, y, yaw) [m, m, rad], (N, 3), with derivatives at times t [s]."""
+        t = as_times(t)
+        r, d = self.radius, float(self.direction)
+        w = d * self.speed / r
+        phi = self.start_angle + w * t
+        c, s = np.cos(phi), np.sin(phi)
+        p = np.column_stack([self.center[0] + r * c, self.center[1] + r * s, phi + d * math.pi / 2])
+        v = np.column_stack([-r * w * s, r * w * c, np.full_like(t, w)])
+        a = np.column_stack([-r * w * w * c, -r * w * w * s, np.zeros_like(t)])
+        return PathSample(p, v, a)
+
+    def describe(self) -> dict:
+        """Plain data of this path (``kind`` = ``"arc"``)."""
+        return {
+            "kind": "arc",
+            "center": list(self.center),
+            "radius": self.radius,
+            "speed": self.speed,
+            "start_angle": self.start_angle,
+            "direction": self.direction,
+        }
+
+
+@dataclass(frozen=True)
+class SCurvePath:
+    r"""Base drives an S: one sine period across a straight line, yaw along the tangent.
+
+    In the line's frame (origin ``start``, x along ``heading``), with :math:`X = V t`,
+    :math:`k = 2\pi/\lambda` and :math:`Y(X) = A \sin(kX)` for :math:`0 \le X \le \lambda`
+    (straight, :math:`Y = 0`, outside):
+
+    .. math::
+        \psi = h + \arctan Y', \quad
+        \dot\psi = \frac{Y'' V}{1 + Y'^2}, \quad
+        \ddot\psi = V^2\,\frac{Y'''(1 + Y'^2) - 2 Y' Y''^2}{(1 + Y'^2)^2},
+
+    and the world position and its derivatives are :math:`s_0 + R(h)(X, Y)`,
+    :math:`R(h)(V, Y'V)`, :math:`R(h)(0, Y''V^2)`.  Position, yaw and yaw rate are continuous
+    where the S meets the line (:math:`Y'' = 0` there); the yaw acceleration jumps by
+    :math:`A k^3 V^2`.
+
+    Attributes:
+        start: World (x, y) [m] at t = 0.
+        heading: h [rad], direction of the line.
+        speed: V [m/s] along the line, >= 0.
+        amplitude: A [m] (sign: which side the S first bulges to).
+        wavelength: lambda [m], > 0.
+
+    Raises:
+        ConfigError: a non-finite value, speed < 0 or wavelength <= 0.
+    """
+
+    start: tuple[float, float] = (0.0, 0.0)
+    heading: float = 0.0
+    speed: float = 0.1
+    amplitude: float = 0.1
+    wavelength: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _start(self.start))
+        object.__setattr__(self, "heading", finite_number("heading", self.heading, "rad"))
+        speed = finite_number("speed", self.speed, "m/s")
+        wavelength = finite_number("wavelength", self.wavelength, "m")
+        if speed < 0:
+            raise ConfigError(f"speed must be >= 0 m/s, got {self.speed!r}")
+        if wavelength <= 0:
+            raise ConfigError(f"wavelength must be > 0 m, got {self.wavelength!r}")
+        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "wavelength", wavelength)
+        object.__setattr__(self, "amplitude", finite_number("amplitude", self.amplitude, "m"))
+
+    def evaluate(self, t) -> PathSample:
+        """Base pose (x, y, yaw) [m, m, rad], (N, 3), with derivatives at times t [s]."""
+        t = as_times(t)
+        V, A, k = self.speed, self.amplitude, 2.0 * math.pi / self.wavelength
+        X = V * t
+        inside = (X >= 0.0) & (X <= self.wavelength)
+        Y = np.where(inside, A * np.sin(k * X), 0.0)
+        Y1 = np.where(inside, A * k * np.cos(k * X), 0.0)
+        Y2 = np.where(inside, -A * k * k * np.sin(k * X), 0.0)
+        Y3 = np.where(inside, -A * k**3 * np.cos(k * X), 0.0)
+        g = 1.0 + Y1 * Y1
+        psi = self.heading + np.arctan(Y1)
+        psid = Y2 * V / g
+        psidd = V * V * (Y3 * g - 2.0 * Y1 * Y2 * Y2) / (g * g)
+        ch, sh = math.cos(self.heading), math.sin(self.heading)
+
+        def world(a, b):
+            return ch * a - sh * b, sh * a + ch * b
+
+        px, py = world(X, Y)
+        vx, vy = world(np.full_like(t, V), Y1 * V)
+        ax, ay = world(np.zeros_like(t), Y2 * V * V)
+        p = np.column_stack([self.start[0] + px, self.start[1] + py, psi])
+        return PathSample(p, np.column_stack([vx, vy, psid]), np.column_stack([ax, ay, psidd]))
+
+    def describe(self) -> dict:
+        """Plain data of this path (``kind`` = ``"s_curve"``)."""
+        return {
+            "kind": "s_curve",
+            "start": list(self.start),
+            "heading": self.heading,
+            "speed": self.speed,
+            "amplitude": self.amplitude,
+            "wavelength": self.wavelength,
+        }
