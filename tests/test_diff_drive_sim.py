@@ -30,7 +30,7 @@ from smc_mm.trajectories import BaseArcPath, PathSample, SCurvePath
 
 DD_URDF = packaged_urdf("mm2link_diffdrive.urdf")
 EE_CIRCLE = CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0)
-S_CURVE = SCurvePath(speed=0.1, amplitude=0.15, wavelength=1.0)
+S_CURVE = SCurvePath(speed=0.1, amplitude=0.3, wavelength=0.8)
 
 
 @pytest.fixture(scope="module")
@@ -174,7 +174,7 @@ def test_paper_scenario_tracks_on_the_diff_drive_base(paper_run):
         assert m.joint_max_error[names.index(name)] < tol
     for name in ("joint_1", "joint_2"):
         assert m.joint_max_error[names.index(name)] < 1e-3
-    assert np.ptp(paper_run.base_pose[:, 1]) > 0.2  # the S really bends the base path
+    assert np.ptp(paper_run.base_pose[:, 1]) > 0.29  # the S really bends the base path
 
 
 def test_wheel_angles_turn_by_distance_over_radius(dd, paper_run):

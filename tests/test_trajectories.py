@@ -25,9 +25,15 @@ def check_derivatives(evaluate, t: np.ndarray, atol: float = 1e-8) -> None:
 
 
 def test_exports_sorted():
-    """The package exports the three path types with a sorted __all__."""
+    """The package exports the path types with a sorted __all__."""
     assert trajectories.__all__ == sorted(trajectories.__all__)
-    assert set(trajectories.__all__) == {"CirclePath", "PathSample", "StraightLinePath"}
+    assert set(trajectories.__all__) == {
+        "BaseArcPath",
+        "CirclePath",
+        "PathSample",
+        "SCurvePath",
+        "StraightLinePath",
+    }
 
 
 def test_line_without_ramp_is_uniform_motion():

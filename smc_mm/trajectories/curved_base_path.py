@@ -4,7 +4,7 @@ Both have closed-form first and second derivatives and a yaw equal to the headin
 velocity, so the base never moves sideways:
 
 - :class:`BaseArcPath`: a circle arc at constant speed;
-- :class:`SCurvePath`: one period of a sine (an S) along a straight line.
+- :class:`SCurvePath`: a smooth lane change (an S) between two parallel lines.
 """
 
 from __future__ import annotations
@@ -98,11 +98,13 @@ class BaseArcPath:
 
 @dataclass(frozen=True)
 class SCurvePath:
-    r"""Base drives an S: one sine period across a straight line, yaw along the tangent.
+    r"""Base drives an S: a lane change of A across a length lambda, yaw along the tangent.
 
-    In the line's frame (origin ``start``, x along ``heading``), with :math:`X = V t`,
-    :math:`k = 2\pi/\lambda` and :math:`Y(X) = A \sin(kX)` for :math:`0 \le X \le \lambda`
-    (straight, :math:`Y = 0`, outside):
+    In the line's frame (origin ``start``, x along ``heading``), with :math:`X = V t` and
+    :math:`k = 2\pi/\lambda`, the lateral offset is
+    :math:`Y(X) = \tfrac{A}{2\pi}(kX - \sin kX)` for :math:`0 \le X \le \lambda`
+    (0 before, A after), so :math:`Y' = \tfrac{A}{\lambda}(1 - \cos kX)` and
+    :math:`Y'' = \tfrac{Ak}{\lambda}\sin kX` vanish at both ends:
 
     .. math::
         \psi = h + \arctan Y', \quad
@@ -111,14 +113,13 @@ class SCurvePath:
 
     and the world position and its derivatives are :math:`s_0 + R(h)(X, Y)`,
     :math:`R(h)(V, Y'V)`, :math:`R(h)(0, Y''V^2)`.  Position, yaw and yaw rate are continuous
-    where the S meets the line (:math:`Y'' = 0` there); the yaw acceleration jumps by
-    :math:`A k^3 V^2`.
+    where the S meets the lines; the yaw acceleration jumps by :math:`A k^2 V^2 / \lambda`.
 
     Attributes:
         start: World (x, y) [m] at t = 0.
         heading: h [rad], direction of the line.
         speed: V [m/s] along the line, >= 0.
-        amplitude: A [m] (sign: which side the S first bulges to).
+        amplitude: A [m], the lateral offset (positive: to the left of the heading).
         wavelength: lambda [m], > 0.
 
     Raises:
@@ -128,7 +129,7 @@ class SCurvePath:
     start: tuple[float, float] = (0.0, 0.0)
     heading: float = 0.0
     speed: float = 0.1
-    amplitude: float = 0.1
+    amplitude: float = 0.2
     wavelength: float = 1.0
 
     def __post_init__(self) -> None:
@@ -147,13 +148,15 @@ class SCurvePath:
     def evaluate(self, t) -> PathSample:
         """Base pose (x, y, yaw) [m, m, rad], (N, 3), with derivatives at times t [s]."""
         t = as_times(t)
-        V, A, k = self.speed, self.amplitude, 2.0 * math.pi / self.wavelength
+        V, A, lam = self.speed, self.amplitude, self.wavelength
+        k = 2.0 * math.pi / lam
         X = V * t
-        inside = (X >= 0.0) & (X <= self.wavelength)
-        Y = np.where(inside, A * np.sin(k * X), 0.0)
-        Y1 = np.where(inside, A * k * np.cos(k * X), 0.0)
-        Y2 = np.where(inside, -A * k * k * np.sin(k * X), 0.0)
-        Y3 = np.where(inside, -A * k**3 * np.cos(k * X), 0.0)
+        inside = (X >= 0.0) & (X <= lam)
+        kx = k * X
+        Y = np.where(inside, A / (2.0 * math.pi) * (kx - np.sin(kx)), np.where(X > lam, A, 0.0))
+        Y1 = np.where(inside, A / lam * (1.0 - np.cos(kx)), 0.0)
+        Y2 = np.where(inside, A * k / lam * np.sin(kx), 0.0)
+        Y3 = np.where(inside, A * k * k / lam * np.cos(kx), 0.0)
         g = 1.0 + Y1 * Y1
         psi = self.heading + np.arctan(Y1)
         psid = Y2 * V / g
