@@ -45,42 +45,15 @@ class RollingPlantStepper(PlantStepper):
         self._A = projection.A
         self._zero3 = np.zeros(3)
         self._tau = np.zeros(model.nv)  # B tau: the root entries stay 0 (unactuated)
-        if integrator == "semi_implicit_euler":
-            self.step = self._step_euler  # the hot loop calls stepper.step
 
-    def euler_step(self, q, v, tau, h: float):
-        """One semi-implicit Euler step (the default integrator): v+ = v + h S dnu, q+ = q (+) h v+.
+    def acceleration(self, q, v, tau, disturbance=None):
+        """dv/dt = S dnu/dt of the constrained plant under command tau (clipped at speed v).
 
-        The hot-loop form of :meth:`step` for one substep (one C++ call for the dynamics).
+        The root entries of tau are dropped (the root is unactuated); an external
+        ``disturbance`` (nv,) [N, N m] acts in full, projected by the constraint like any force.
         """
-        tau = self.applied(tau, v)
-        buf = self._tau
-        buf[3:] = tau[3:]
-        a = pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)
-        a *= h
-        v = v + a
-        return pin.integrate(self.model, q, h * v), v
-
-    def step(self, q, v, tau, h: float, substeps: int = 1):
-        """(q, v) after ``substeps`` steps of size h / substeps with torque tau held."""
-        if substeps == 1 and self.integrator == "semi_implicit_euler":
-            return self.euler_step(q, v, tau, h)
-        return super().step(q, v, tau, h, substeps)
-
-    def _step_euler(self, q, v, tau, h: float, substeps: int = 1):
-        """:meth:`step` for the default integrator, one call less per control step."""
-        if substeps != 1:
-            return super().step(q, v, tau, h, substeps)
-        tau = self.applied(tau, v)
-        buf = self._tau
-        buf[3:] = tau[3:]
-        a = pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)
-        a *= h
-        v = v + a
-        return pin.integrate(self.model, q, h * v), v
-
-    def acceleration(self, q, v, tau):
-        """dv/dt = S dnu/dt of the constrained plant under command tau (clipped at speed v)."""
         buf = self._tau
         buf[3:] = self.applied(tau, v)[3:]
+        if disturbance is not None:
+            buf = buf + disturbance
         return pin.forwardDynamics(self.model, self.data, q, v, buf, self._A, self._zero3, 0.0)

@@ -51,6 +51,10 @@ def prepare(scenario: Scenario) -> Prepared:
     """
     plant = RobotModel(scenario.urdf, scenario.base, scenario.ee_frame, scenario.plant)
     nominal = plant.with_variant(scenario.nominal)
+    runs = len(scenario.case_list())  # every case's result is kept until the report is written
+    scenario.simulation.check_memory(
+        plant.nq, plant.nv, runs, what=f"{scenario.source}: simulation."
+    )
     t = scenario.simulation.time_grid()
     reference = joint_reference(
         plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow
@@ -63,6 +67,9 @@ def prepare(scenario: Scenario) -> Prepared:
         _by_name(names, scenario.initial_offset, "initial.offset"),
         _by_name(names, scenario.initial_rate_offset, "initial.rate_offset"),
     )
+    for spec in (scenario.disturbance, scenario.noise):
+        if spec is not None:
+            spec.check_names(names)
     return Prepared(plant, nominal, reference, actuators, q0, v0)
 
 
@@ -87,7 +94,16 @@ def run_case(
         "case": {"label": case.label, **case.controller.describe()},
     }
     return simulate(
-        p.plant, controller, p.reference, p.actuators, scenario.simulation, p.q0, p.v0, meta
+        p.plant,
+        controller,
+        p.reference,
+        p.actuators,
+        scenario.simulation,
+        p.q0,
+        p.v0,
+        meta,
+        disturbance=scenario.disturbance,
+        noise=scenario.noise,
     )
 
 

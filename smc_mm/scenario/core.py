@@ -8,7 +8,8 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
 Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
-:mod:`.controller`, :mod:`.plant`, :mod:`.simulation`), all built on :class:`.table.Table`.
+:mod:`.controller`, :mod:`.plant`, :mod:`.simulation`, :mod:`.robustness`), all built on
+:class:`.table.Table`.
 """
 
 from __future__ import annotations
@@ -20,17 +21,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._validate import check_path
 from ..actuators import TorqueSpeedLimit, UrdfLimit
 from ..errors import ScenarioFileError
 from ..robot import ModelVariant
+from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
 from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
 from .robot import read_ik, read_robot
+from .robustness import read_disturbance, read_noise
 from .simulation import read_metrics, read_simulation
-from .table import Table, jsonable
+from .table import Table, check_depth, check_toml_depth, jsonable
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -64,6 +68,8 @@ class Scenario:
     cases: tuple[CaseSpec, ...] = ()
     source: str = "<dict>"
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
+    disturbance: Disturbance | None = None
+    noise: MeasurementNoise | None = None
 
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
@@ -88,6 +94,7 @@ def scenario_from_dict(
     Raises:
         ConfigError: unknown or missing key (with its path), or an invalid value.
     """
+    check_depth(data, source)
     top = Table(data, "", source)
     name = top.get("name", str, Path(source).stem)
     description = top.get("description", str, "")
@@ -104,6 +111,8 @@ def scenario_from_dict(
     plant = read_variant(top.sub("plant"))
     nominal = read_variant(top.sub("nominal"))
     transient = read_metrics(top.sub("metrics"), simulation)
+    disturbance = read_disturbance(top.sub("disturbance"))
+    noise = read_noise(top.sub("noise"))
     cases = read_cases(top, controller)
     top.finish()
     return Scenario(
@@ -127,6 +136,8 @@ def scenario_from_dict(
         cases=cases,
         source=source,
         raw=data,
+        disturbance=disturbance,
+        noise=noise,
     )
 
 
@@ -137,13 +148,22 @@ def load_scenario(path: str | Path) -> Scenario:
         ScenarioFileError: missing file or malformed TOML (names the file, line and column).
         ConfigError: unknown or missing key, invalid value.
     """
-    path = Path(path)
+    path = check_path("scenario path", path)
+    if path.is_dir():
+        raise ScenarioFileError(f"scenario {path} is a directory; give a scenario TOML file")
     if not path.is_file():
         raise ScenarioFileError(f"scenario file not found: {path}")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        check_toml_depth(text, str(path))
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioFileError(f"{path}: malformed TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioFileError(f"cannot read scenario file {path}: {exc}") from None
-    return scenario_from_dict(data, base_dir=path.parent, source=str(path))
+    except RecursionError:  # the depth scan should have caught it; never show the traceback
+        raise ScenarioFileError(f"{path}: arrays and tables nest too deeply to parse") from None
+    try:
+        return scenario_from_dict(data, base_dir=path.parent, source=str(path))
+    except RecursionError:
+        raise ScenarioFileError(f"{path}: arrays and tables nest too deeply to read") from None
