@@ -1,0 +1,115 @@
+"""Microseconds per control step for the paper robot, TIAGo, a UR5 and a Panda on a base, in one run.
+
+Usage: python benchmarks/robots.py [--repeat N] [--duration S]
+
+For each robot: the sliding-mode controller (lambda = 50, k = 10, arctan) on the nominal model,
+the URDF's effort limits in the plant, semi-implicit Euler at 1 kHz, tracking a joint-space
+reference (the base along x at 0.1 m/s, every joint a 0.1 rad sine around its preset posture),
+so the timing does not depend on any inverse kinematics.  Each timed run is one whole
+``simulate()`` call (controller + plant + result assembly) on a fresh controller; the number is
+the median over N runs, per control step.  All robots are measured in this one process, one
+after the other, so the ratios compare like with like.
+
+Robots: the paper's 2-link arm on its planar base (5 coordinates); TIAGo reduced to its base,
+torso and 7 arm joints (11), and TIAGo with every joint kept (for comparison: hands, head and
+wheels, 51); the UR5 (9) and the Panda (10) mounted on a planar base.  The last lines fit
+``us/step = a + b * nv`` over the reduced models: the cost grows with the degrees of freedom.
+Target (issue 7): TIAGo's reduced model within 2.5 x the paper robot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from smc_mm import (
+    ActuatorLimits,
+    JointReference,
+    PathSample,
+    RobotModel,
+    SimulationConfig,
+    SlidingModeController,
+    SmcGains,
+    simulate,
+)
+
+
+def build(name: str) -> RobotModel:
+    """The robot of a benchmark row."""
+    if name == "paper":
+        return RobotModel()
+    if name == "tiago (all joints)":
+        from smc_mm.resources import example_robot_data_dir
+
+        urdf = example_robot_data_dir() / "robots/tiago_description/robots/tiago.urdf"
+        return RobotModel(urdf, base="planar", ee_frame="hand_grasping_frame")
+    return RobotModel.from_name(name)
+
+
+def sine_reference(robot: RobotModel, config: SimulationConfig) -> JointReference:
+    """Base along x at 0.1 m/s; each joint 0.1 sin(pi t) rad around its start, in closed form."""
+    t = config.time_grid()
+    q0 = getattr(robot, "posture", None)
+    q0 = robot.neutral() if q0 is None else q0
+    z0 = robot.coords.coordinates(np.asarray(q0)[None])[0]
+    w = np.pi
+    arm = robot.arm_v_index
+    z = np.tile(z0, (len(t), 1))
+    zd = np.zeros_like(z)
+    zdd = np.zeros_like(z)
+    z[:, arm] += 0.1 * np.sin(w * t)[:, None]
+    zd[:, arm] = 0.1 * w * np.cos(w * t)[:, None]
+    zdd[:, arm] = -0.1 * w * w * np.sin(w * t)[:, None]
+    if robot.base.nv:
+        z[:, 0] = 0.1 * t
+        zd[:, 0] = 0.1
+    zero = np.zeros((len(t), 3))
+    return JointReference(t, z, zd, zdd, PathSample(zero, zero, zero), PathSample(zero, zero, zero))
+
+
+def time_robot(name: str, repeat: int, duration: float) -> tuple[int, float]:
+    """(nv, median us per control step) of one robot."""
+    robot = build(name)
+    config = SimulationConfig(duration=duration)
+    ref = sine_reference(robot, config)
+    limits = ActuatorLimits.from_urdf(robot)
+    gains = SmcGains(50.0, 10.0, 0.05, "arctan")
+    runs = []
+    for _ in range(repeat):
+        controller = SlidingModeController(robot, gains)
+        t0 = time.perf_counter()
+        result = simulate(robot, controller, ref, limits, config)
+        runs.append((time.perf_counter() - t0) / len(result.t))
+    return robot.nv, 1e6 * statistics.median(runs)
+
+
+ROBOTS = ("paper", "tiago", "ur5", "panda", "tiago (all joints)")
+
+
+def main() -> None:
+    """Time every robot and print the table, the ratios and the fit against nv."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=7, help="timed runs per robot (median)")
+    parser.add_argument("--duration", type=float, default=2.0, help="simulated seconds per run")
+    args = parser.parse_args()
+    rows = {name: time_robot(name, args.repeat, args.duration) for name in ROBOTS}
+    paper = rows["paper"][1]
+    steps = int(round(args.duration * 1000)) + 1
+    print(f"{steps} control steps at 1 kHz per run, median of {args.repeat} runs per robot")
+    print(f"{'robot':<20} {'nv':>4} {'us/step':>9} {'x paper':>8}")
+    for name, (nv, us) in rows.items():
+        print(f"{name:<20} {nv:>4} {us:>9.2f} {us / paper:>8.2f}")
+    reduced = [rows[n] for n in ROBOTS if "all joints" not in n]
+    nv = np.array([r[0] for r in reduced], dtype=float)
+    us = np.array([r[1] for r in reduced])
+    b, a = np.polyfit(nv, us, 1)
+    print(f"fit over the reduced models: us/step = {a:.2f} + {b:.2f} * nv")
+    verdict = "met" if rows["tiago"][1] <= 2.5 * paper else "NOT met"
+    print(f"target TIAGo (reduced) <= 2.5 x paper: {rows['tiago'][1] / paper:.2f} x, {verdict}")
+
+
+if __name__ == "__main__":
+    main()
