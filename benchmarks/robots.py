@@ -1,4 +1,4 @@
-"""Microseconds per control step for the paper robot, TIAGo, a UR5 and a Panda on a base, in one run.
+"""Microseconds per control step: the paper robot, TIAGo, a UR5 and a Panda on a base, in one run.
 
 Usage: python benchmarks/robots.py [--repeat N] [--duration S]
 
@@ -6,9 +6,10 @@ For each robot: the sliding-mode controller (lambda = 50, k = 10, arctan) on the
 the URDF's effort limits in the plant, semi-implicit Euler at 1 kHz, tracking a joint-space
 reference (the base along x at 0.1 m/s, every joint a 0.1 rad sine around its preset posture),
 so the timing does not depend on any inverse kinematics.  Each timed run is one whole
-``simulate()`` call (controller + plant + result assembly) on a fresh controller; the number is
-the median over N runs, per control step.  All robots are measured in this one process, one
-after the other, so the ratios compare like with like.
+``simulate()`` call (controller + plant + result assembly) on a fresh controller; the numbers
+are medians over N runs, per control step, of the whole call and of its control loop alone.
+All robots are measured in this one process, one after the other, so the ratios compare like
+with like.
 
 Robots: the paper's 2-link arm on its planar base (5 coordinates); TIAGo reduced to its base,
 torso and 7 arm joints (11), and TIAGo with every joint kept (for comparison: hands, head and
@@ -70,20 +71,21 @@ def sine_reference(robot: RobotModel, config: SimulationConfig) -> JointReferenc
     return JointReference(t, z, zd, zdd, PathSample(zero, zero, zero), PathSample(zero, zero, zero))
 
 
-def time_robot(name: str, repeat: int, duration: float) -> tuple[int, float]:
-    """(nv, median us per control step) of one robot."""
+def time_robot(name: str, repeat: int, duration: float) -> tuple[int, float, float]:
+    """(nv, median us per control step of simulate(), of its control loop alone) of a robot."""
     robot = build(name)
     config = SimulationConfig(duration=duration)
     ref = sine_reference(robot, config)
     limits = ActuatorLimits.from_urdf(robot)
     gains = SmcGains(50.0, 10.0, 0.05, "arctan")
-    runs = []
+    runs, loops = [], []
     for _ in range(repeat):
         controller = SlidingModeController(robot, gains)
         t0 = time.perf_counter()
         result = simulate(robot, controller, ref, limits, config)
         runs.append((time.perf_counter() - t0) / len(result.t))
-    return robot.nv, 1e6 * statistics.median(runs)
+        loops.append(result.metadata["timing"]["loop_s"] / len(result.t))
+    return robot.nv, 1e6 * statistics.median(runs), 1e6 * statistics.median(loops)
 
 
 ROBOTS = ("paper", "tiago", "ur5", "panda", "tiago (all joints)")
@@ -99,14 +101,18 @@ def main() -> None:
     paper = rows["paper"][1]
     steps = int(round(args.duration * 1000)) + 1
     print(f"{steps} control steps at 1 kHz per run, median of {args.repeat} runs per robot")
-    print(f"{'robot':<20} {'nv':>4} {'us/step':>9} {'x paper':>8}")
-    for name, (nv, us) in rows.items():
-        print(f"{name:<20} {nv:>4} {us:>9.2f} {us / paper:>8.2f}")
+    print(f"{'robot':<20} {'nv':>4} {'us/step':>9} {'x paper':>8} {'loop only':>10} {'x paper':>8}")
+    loop_paper = rows["paper"][2]
+    for name, (nv, us, loop) in rows.items():
+        print(
+            f"{name:<20} {nv:>4} {us:>9.2f} {us / paper:>8.2f} {loop:>10.2f} "
+            f"{loop / loop_paper:>8.2f}"
+        )
     reduced = [rows[n] for n in ROBOTS if "all joints" not in n]
     nv = np.array([r[0] for r in reduced], dtype=float)
     us = np.array([r[1] for r in reduced])
     b, a = np.polyfit(nv, us, 1)
-    print(f"fit over the reduced models: us/step = {a:.2f} + {b:.2f} * nv")
+    print(f"fit over the reduced models: us/step = {a:.2f} + {b:.2f} * nv (simulate())")
     verdict = "met" if rows["tiago"][1] <= 2.5 * paper else "NOT met"
     print(f"target TIAGo (reduced) <= 2.5 x paper: {rows['tiago'][1] / paper:.2f} x, {verdict}")
 
