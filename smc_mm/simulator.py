@@ -7,6 +7,11 @@ The loop stops with :class:`~smc_mm.errors.SimulationDivergedError` naming the t
 the state is non-finite, :math:`\|v\|` exceeds ``max_speed``, or a joint's speed exceeds
 ``velocity_limit_factor`` times its URDF velocity limit (naming the joint, its speed and limit).
 Both checks run every 16 control steps; the first offending sample is then found in the record.
+
+Optional robustness inputs (:mod:`smc_mm.robustness`): a matched disturbance torque added to
+the actuators' output, and measurement noise on the state the controller reads.  Both are
+sampled on the control grid before the loop starts and recorded in the result's metadata.
+:func:`smc_mm.batch.simulate_batch` runs many cases of this same loop in lockstep.
 """
 
 from __future__ import annotations
@@ -19,12 +24,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ._validate import check_int, check_number, check_str
 from .actuators import ActuatorLimits
 from .controllers import Controller
 from .errors import ConfigError, SimulationDivergedError
-from .integrators import INTEGRATORS, PlantStepper
+from .integrators import INTEGRATORS, PlantStepper, semi_implicit_euler
+from .memory import available_memory, format_bytes, run_memory
 from .result import SimulationResult
 from .robot import RobotModel
+from .robustness import Disturbance, MeasurementNoise
+from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs, check_state
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -54,32 +63,53 @@ class SimulationConfig:
     velocity_limit_factor: float = 10.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.duration) and self.duration > 0):
-            raise ConfigError(
-                f"duration must be a positive number of seconds, got {self.duration!r}"
-            )
-        if not (math.isfinite(self.control_rate) and self.control_rate > 0):
-            raise ConfigError(f"control_rate must be > 0 Hz, got {self.control_rate!r}")
-        if self.integrator not in INTEGRATORS:
-            raise ConfigError(
-                f"unknown integrator {self.integrator!r}; valid: {', '.join(INTEGRATORS)}"
-            )
-        if not (
-            isinstance(self.substeps, int)
-            and not isinstance(self.substeps, bool)
-            and self.substeps >= 1
-        ):
-            raise ConfigError(f"substeps must be an integer >= 1, got {self.substeps!r}")
-        if not self.max_speed > 0:
-            raise ConfigError(f"max_speed must be > 0, got {self.max_speed!r}")
-        if not self.velocity_limit_factor > 0:
-            raise ConfigError(
-                f"velocity_limit_factor must be > 0 (or inf), got {self.velocity_limit_factor!r}"
-            )
+        duration = check_number("duration", self.duration, unit="s")
+        if not duration > 0:
+            raise ConfigError(f"duration must be a positive number of seconds, got {duration!r}")
+        rate = check_number("control_rate", self.control_rate, unit="Hz")
+        if not rate > 0:
+            raise ConfigError(f"control_rate must be > 0 Hz, got {rate!r}")
+        check_str("integrator", self.integrator, tuple(INTEGRATORS))
+        check_int("substeps", self.substeps, minimum=1)
+        max_speed = check_number("max_speed", self.max_speed, allow_inf=True)
+        if not max_speed > 0:
+            raise ConfigError(f"max_speed must be > 0 (or inf), got {max_speed!r}")
+        factor = check_number("velocity_limit_factor", self.velocity_limit_factor, allow_inf=True)
+        if not factor > 0:
+            raise ConfigError(f"velocity_limit_factor must be > 0 (or inf), got {factor!r}")
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "control_rate", rate)
+        object.__setattr__(self, "max_speed", max_speed)
+        object.__setattr__(self, "velocity_limit_factor", factor)
         if self.n_steps < 1:
             raise ConfigError(
                 f"duration {self.duration} s is shorter than one control period {self.dt} s"
             )
+
+    def memory_estimate(self, nq: int, nv: int, runs: int = 1) -> int:
+        """Estimated peak memory [bytes] of ``runs`` kept runs of a robot of sizes (nq, nv).
+
+        See :mod:`smc_mm.memory` for the count of floats per sample and the measured factor.
+        """
+        return run_memory(self.n_steps + 1, nq, nv, runs)
+
+    def check_memory(self, nq: int, nv: int, runs: int = 1, what: str = "") -> None:
+        """Refuse at once a run that will not fit in the memory available now.
+
+        Raises:
+            ConfigError: the estimate exceeds the available memory (both are in the message).
+        """
+        need = self.memory_estimate(nq, nv, runs)
+        avail = available_memory()
+        if avail is None or need <= avail:
+            return
+        runs_text = f" x {runs} runs" if runs > 1 else ""
+        raise ConfigError(
+            f"{what}duration = {self.duration:g} s at {self.control_rate:g} Hz is "
+            f"{self.n_steps + 1} samples{runs_text} and would run out of memory: it needs about "
+            f"{format_bytes(need)}, {format_bytes(avail)} are available; shorten the duration "
+            "or lower the control rate"
+        )
 
     @property
     def dt(self) -> float:
@@ -97,7 +127,13 @@ class SimulationConfig:
 
 
 def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, zd_offset=None):
-    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates."""
+    """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates.
+
+    Raises:
+        ArgumentTypeError: robot or reference of the wrong type, a non-numeric offset.
+        ConfigError: an offset that is not nv finite numbers.
+    """
+    z_offset, zd_offset = check_initial_state_inputs(robot, reference, z_offset, zd_offset)
     z0 = np.array(reference.z[0], dtype=float)
     zd0 = np.array(reference.zd[0], dtype=float)
     if z_offset is not None:
@@ -116,6 +152,8 @@ def simulate(
     q0: np.ndarray | None = None,
     v0: np.ndarray | None = None,
     metadata: dict | None = None,
+    disturbance: Disturbance | None = None,
+    noise: MeasurementNoise | None = None,
 ) -> SimulationResult:
     """Run the closed loop and return every sampled signal.
 
@@ -128,36 +166,29 @@ def simulate(
         q0: Initial configuration (nq,) (default: on the reference at t = 0).
         v0: Initial Pinocchio velocity (nv,) (default: on the reference at t = 0).
         metadata: Extra plain data stored in the result (scenario, case label, ...).
+        disturbance: Matched disturbance torque added to the actuators' output (default none).
+        noise: Measurement noise on the (q, v) the controller reads (default none).
 
     Raises:
-        ConfigError: mismatched sizes or reference grid.
+        ArgumentTypeError: an argument of the wrong type (see :mod:`smc_mm.simulation_inputs`).
+        ConfigError: mismatched sizes or reference grid, a non-finite initial state or one off
+            the manifold, a run too long for the available memory.
         SimulationDivergedError: non-finite or runaway state (names the time).
     """
-    config = config if config is not None else SimulationConfig()
-    nv, nq = plant.nv, plant.nq
-    if controller.model.nv != nv:
-        raise ConfigError(f"controller model has nv={controller.model.nv}, plant has nv={nv}")
+    actuators, config, metadata = check_simulate_inputs(
+        plant, controller, reference, actuators, config, q0, v0, metadata
+    )
+    nv = plant.nv
     if actuators is None:
         actuators = ActuatorLimits.unlimited(plant.coordinate_names)
-    if len(actuators.limits) != nv:
-        raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
     t = config.time_grid()
     n = len(t)
-    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
-        raise ConfigError(
-            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
-            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
-        )
+    _check_reference(reference, t, nv, config)
     if q0 is None or v0 is None:
         q_init, v_init = initial_state(plant, reference)
         q0 = q_init if q0 is None else q0
         v0 = v_init if v0 is None else v0
-    q = np.array(q0, dtype=float)
-    v = np.array(v0, dtype=float)
-    if q.shape != (nq,) or v.shape != (nv,):
-        raise ConfigError(
-            f"initial state must have shapes ({nq},) and ({nv},), got {q.shape}, {v.shape}"
-        )
+    q, v = check_state(plant, q0, v0)
 
     cm = plant.coords
     stepper = PlantStepper(
@@ -167,7 +198,10 @@ def simulate(
         config.integrator,
         None if cm.planar is None else cm.planar[1],
     )
-    # q and v are fresh arrays every step (pin.integrate and `v + a` allocate), so the loop
+    names = plant.coordinate_names
+    D = None if disturbance is None else disturbance.sample(t, names)
+    dQ, dV = (None, None) if noise is None else noise.sample(n, names)
+    # q and v are fresh arrays every step (integrate and `v + a` allocate), so the loop
     # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
     Qs: list[np.ndarray] = []
     Vs: list[np.ndarray] = []
@@ -185,10 +219,10 @@ def simulate(
     cap, capped = runaway.cap, runaway.capped
     absolute, less = np.abs, np.less
     compute = controller.compute
-    model, data = plant.model, stepper.data
-    aba, integrate = pin.aba, pin.integrate
-    applied = stepper.applied
+    integrate = stepper.integrate
+    acceleration = stepper.acceleration
     fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    noisy = dQ is not None or dV is not None
     step = stepper.step
     substeps = config.substeps
     last = n - 1
@@ -201,18 +235,20 @@ def simulate(
             vv = v.dot(v)
             if not vv < vmax2 or (capped and not less(absolute(v), cap).all()):
                 runaway.raise_at(t, np.array(Qs), np.array(Vs))
-        tau = compute(q, v, zr[k], zdr[k], zddr[k])
+        if noisy:  # the controller reads q (+) dq, v + dv
+            qm = q if dQ is None else integrate(q, dQ[k])
+            vm = v if dV is None else v + dV[k]
+            tau = compute(qm, vm, zr[k], zdr[k], zddr[k])
+        else:
+            tau = compute(q, v, zr[k], zdr[k], zddr[k])
         TAU[k] = tau
         if k == last:
             break
-        if fast:  # PlantStepper.step's semi-implicit Euler, inlined for one substep
-            tau = applied(tau, v)
-            a = aba(model, data, q, v, tau)
-            a *= h
-            v = v + a
-            q = integrate(model, q, h * v)
+        d = None if D is None else D[k]
+        if fast:
+            q, v = semi_implicit_euler(q, v, acceleration(q, v, tau, d), h, integrate)
         else:
-            q, v = step(q, v, tau, h, substeps)
+            q, v = step(q, v, tau, h, substeps, d)
     Q = np.array(Qs)
     V = np.array(Vs)
     vv = V[-1].dot(V[-1])
@@ -224,13 +260,28 @@ def simulate(
             f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
         )
     loop_s = time.perf_counter() - wall_start
-    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata)
+    meta = {
+        "disturbance": None if disturbance is None else disturbance.describe(),
+        "noise": None if noise is None else noise.describe(),
+        **(metadata or {}),
+    }
+    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, meta)
     result.metadata["timing"] = {
         "loop_s": loop_s,
         "total_s": time.perf_counter() - wall_start,
         "steps": n,
     }
     return result
+
+
+def _check_reference(reference, t, nv, config) -> None:
+    """ConfigError unless the reference is sampled on the control grid t with width nv."""
+    n = len(t)
+    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
+        raise ConfigError(
+            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
+            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
+        )
 
 
 class _Runaway:
@@ -263,8 +314,16 @@ class _Runaway:
                 f"{self.factor:g} x its URDF velocity limit {self.limit[i]:g} "
                 f"(velocity_limit_factor)"
             )
+        vk = np.abs(V[k])
+        peak = float(vk.max())
+        speed = peak * math.sqrt(float(np.sum((vk / peak) ** 2)))  # |v| without overflow
+        if math.isinf(self.max_speed):  # then only an overflow of |v|^2 stops the run
+            raise SimulationDivergedError(
+                f"{where}: |v| = {speed:.3g} is too large to integrate (|v|^2 overflows "
+                f"float64; max_speed = inf)"
+            )
         raise SimulationDivergedError(
-            f"{where}: |v| = {math.sqrt(speed2[k]):.3g} exceeds max_speed = {self.max_speed:g}"
+            f"{where}: |v| = {speed:.3g} exceeds max_speed = {self.max_speed:g}"
         )
 
 
@@ -273,7 +332,7 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
     z = cm.coordinates(Q)
     zd = cm.rates(Q, V)
     limit = actuators.envelope(V)
-    applied = np.minimum(np.maximum(TAU, -limit), limit)
+    applied = actuators.apply(TAU, V)
     e = cm.error(z, reference.z)
     s = controller.sliding_variables(e, zd - reference.zd)
     nb = plant.base.nv
