@@ -109,3 +109,21 @@ def test_pages_cover_every_panel_once(n):
     assert flat == list(range(n))
     assert all(len(p) <= 12 for p in pages)
     assert max(len(p) for p in pages) - min(len(p) for p in pages) <= 1
+
+
+def test_a_path_out_of_the_plane_gets_a_side_view():
+    """An ee reference whose height varies by 0.2 m adds an x-z panel after the top view."""
+    from smc_mm.plotting import plot_paths
+
+    flat = _result(2)
+    fig = plot_paths(flat)
+    assert len(fig.axes) == 1
+    plt.close(fig)
+    tilted = _result(2)
+    tilted.ee_ref[:, 2] = np.linspace(0.5, 0.7, len(tilted.t))
+    fig = plot_paths(tilted)
+    top, side = fig.axes
+    assert top.get_ylabel() == "world y [m]" and side.get_ylabel() == "world z [m]"
+    (line,) = [ln for ln in side.get_lines() if ln.get_gid() == "ee_ref_side"]
+    np.testing.assert_array_equal(line.get_ydata(), tilted.ee_ref[:, 2])
+    plt.close(fig)

@@ -141,9 +141,13 @@ def _titled(what: str, title: str | None, result) -> str:
 def plot_paths(result, ax=None, *, title: str | None = None):
     """End-effector and base paths in the world x-y plane against their references (dashed).
 
+    A path that leaves the horizontal plane (its height varies by more than 5 mm: a vertical or
+    tilted circle) gets a second panel in a new figure, the end effector seen from the side
+    (world x-z plane); the top view stays the first axes.
+
     Args:
         result: The run.
-        ax: Axes to draw into; ``None`` makes a new figure.
+        ax: Axes to draw into (the top view only); ``None`` makes a new figure.
         title: Appended to the axes title (e.g. ``"(λ=50, k=10)"``); ``None``: the gains in
             ``metadata["controller"]``, if any; ``""``: nothing.
 
@@ -151,12 +155,18 @@ def plot_paths(result, ax=None, *, title: str | None = None):
         The figure holding the axes.
 
     """
+    ee, ee_ref = np.asarray(result.ee_pos), np.asarray(result.ee_ref)
+    side = None
     if ax is None:
-        fig, axes = new_figure(figsize=(6.5, 5.8))
-        ax = axes[0, 0]
+        spatial = ee_ref.size and float(np.ptp(ee_ref[:, 2])) > 5e-3
+        if spatial:
+            fig, axes = new_figure(nrows=1, ncols=2, figsize=(12.0, 5.8))
+            ax, side = axes[0, 0], axes[0, 1]
+        else:
+            fig, axes = new_figure(figsize=(6.5, 5.8))
+            ax = axes[0, 0]
     else:
         fig = ax.figure
-    ee, ee_ref = np.asarray(result.ee_pos), np.asarray(result.ee_ref)
     ax.plot(ee[:, 0], ee[:, 1], color=_EE_COLOR, label="end effector", **ACTUAL)
     if _has_moving_base(result):
         base, base_ref = np.asarray(result.base_pose), np.asarray(result.base_ref)
@@ -171,6 +181,15 @@ def plot_paths(result, ax=None, *, title: str | None = None):
     ax.set_title(_titled("End-effector and base paths", title, result))
     ax.grid(alpha=0.3)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, frameon=False)
+    if side is not None:
+        side.plot(ee[:, 0], ee[:, 2], color=_EE_COLOR, label="end effector", **ACTUAL)
+        side.plot(ee_ref[:, 0], ee_ref[:, 2], label="reference", gid="ee_ref_side", **REFERENCE)
+        side.plot(ee[:1, 0], ee[:1, 2], "o", color=_EE_COLOR, ms=5, label="start")
+        side.set_aspect("equal", adjustable="datalim")
+        side.set_xlabel("world x [m]")
+        side.set_ylabel("world z [m]")
+        side.set_title("End effector, side view")
+        side.grid(alpha=0.3)
     return fig
 
 
