@@ -190,10 +190,10 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
     if x is None or isinstance(x, (str, bytes, dict)) or is_number(x):
         raise ArgumentTypeError(f"{name} must be a vector of {size}, got {describe_value(x)}")
     if isinstance(x, (list, tuple)):
-        bad = next((v for v in x if not is_number(v) and not isinstance(v, (list, tuple))), None)
-        if bad is not None:
+        bad = [v for v in x if not is_number(v) and not isinstance(v, (list, tuple))][:1]
+        if bad:
             raise ArgumentTypeError(
-                f"{name} must be a vector of {size}, got an entry {describe_value(bad)}"
+                f"{name} must be a vector of {size}, got an entry {describe_value(bad[0])}"
             )
     try:
         arr = np.asarray(x)
@@ -201,13 +201,12 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
         raise ConfigError(f"{name} must be a vector of {size}, got {describe_value(x)}") from None
     if arr.dtype.kind not in "iuf":
         if arr.dtype.kind == "O":
-            bad = next((v for v in arr.ravel() if not is_number(v)), None)
-            if bad is None and arr.size:
-                arr = arr.astype(float)
-            else:
+            bad = [v for v in arr.ravel() if not is_number(v)][:1]
+            if bad:
                 raise ArgumentTypeError(
-                    f"{name} must be a vector of {size}, got an entry {describe_value(bad)}"
+                    f"{name} must be a vector of {size}, got an entry {describe_value(bad[0])}"
                 )
+            arr = arr.astype(float)
         else:
             raise ArgumentTypeError(
                 f"{name} must be a vector of {size}, got {describe_value(x)} of dtype {arr.dtype}"

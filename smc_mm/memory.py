@@ -13,7 +13,7 @@ derivatives and the recorded end-effector and base poses (30).  The peak is
 :data:`PEAK_FACTOR` times :math:`8 N n_f` bytes: the loop holds one small array object per
 step before stacking them, the reference is also kept as Python floats, and the result is
 assembled from temporaries (measured with ``tracemalloc`` on the paper's robot and the fixed
-2R arm: 2.1 to 2.5).
+2R arm: 2.1 to 2.5 for 2-8 s runs; 2.3 to 2.7 with a disturbance and measurement noise).
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from pathlib import Path
 
 __all__ = ["PEAK_FACTOR", "available_memory", "floats_per_sample", "format_bytes", "run_memory"]
 
-PEAK_FACTOR = 2.75
-"""Peak bytes of a run per 8-byte float stored (measured 2.1-2.5, with a margin)."""
+PEAK_FACTOR = 3.0
+"""Peak bytes of a run per 8-byte float stored (measured 2.1-2.7, with a margin)."""
 
 
 def floats_per_sample(nq: int, nv: int) -> int:

@@ -19,7 +19,7 @@ import numpy as np
 from ._validate import check_path
 from .atomic import atomic_path
 from .errors import ConfigError, ResultFileError
-from .result_checks import check_against_robot, check_arrays, check_header
+from .result_checks import check_against_robot, check_angular, check_arrays, check_header
 
 __all__ = ["FORMAT_VERSION", "SimulationResult"]
 
@@ -192,15 +192,18 @@ class SimulationResult:
                 if raw.dtype != np.uint8 or raw.ndim != 1:
                     raise ResultFileError(f"{path}: header must be UTF-8 bytes, got {raw.dtype}")
                 header = json.loads(bytes(raw).decode("utf-8"))
-                if (
-                    not isinstance(header, dict)
-                    or header.get("format") != "smc_mm.SimulationResult"
-                ):
-                    raise ResultFileError(f"{path} is not an smc_mm result file")
+                if not isinstance(header, dict):
+                    raise ResultFileError(f"{path} is not an smc_mm result file (bad header)")
+                if header.get("format") != "smc_mm.SimulationResult":
+                    raise ResultFileError(
+                        f"{path} is not an smc_mm result file (header field format is "
+                        f"{header.get('format')!r}, not 'smc_mm.SimulationResult')"
+                    )
                 if header.get("format_version") != FORMAT_VERSION:
                     raise ResultFileError(
-                        f"{path} has result format version {header.get('format_version')!r}; "
-                        f"this smc_mm reads version {FORMAT_VERSION}"
+                        f"{path} has result format version {header.get('format_version')!r} "
+                        f"(header field format_version); this smc_mm reads version "
+                        f"{FORMAT_VERSION}"
                     )
                 names, metadata = check_header(header, path)
                 missing = [n for n in (*_ARRAYS, "arm_index") if n not in npz.files]
@@ -215,6 +218,7 @@ class SimulationResult:
         except RecursionError:
             raise ResultFileError(f"{path}: header nests too deeply to read") from None
         arrays, arm_index = check_arrays(arrays, arm_raw, len(names), path)
+        check_angular(metadata, len(names), path)
         result = cls(**arrays, coordinate_names=names, arm_index=arm_index, metadata=metadata)
         robot = _robot_if_available(result, path)
         if robot is not None:

@@ -38,6 +38,7 @@ __all__ = [
     "UNIT_TOLERANCE",
     "VARIANT_KEYS",
     "check_against_robot",
+    "check_angular",
     "check_arrays",
     "check_header",
 ]
@@ -178,12 +179,16 @@ def check_header(header, path) -> tuple[tuple[str, ...], dict]:
             raise ResultFileError(
                 f"{path}: header field metadata.angular must be a list of true/false"
             )
-        if len(ang) != len(names):
-            raise ResultFileError(
-                f"{path}: header field metadata.angular has {len(ang)} entries for "
-                f"{len(names)} coordinates"
-            )
     return tuple(names), dict(meta)
+
+
+def check_angular(meta: Mapping, nv: int, path) -> None:
+    """``metadata.angular`` (when present) has one entry per coordinate (after the arrays)."""
+    ang = meta.get("angular")
+    if ang is not None and len(ang) != nv:
+        raise ResultFileError(
+            f"{path}: header field metadata.angular has {len(ang)} entries for {nv} coordinates"
+        )
 
 
 def _check_robot(robot, path) -> None:

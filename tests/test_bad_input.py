@@ -12,6 +12,7 @@ import re
 
 import numpy as np
 import pytest
+from bad_files import good_result, joint, link, urdf, write_result
 
 BROKEN_URDF = '<robot name="broken"><link name="base_link"></robot'
 
@@ -294,3 +295,201 @@ def test_bad_option_value(cli, tmp_path, option, words):
         a.replace("RESULT", str(tmp_path / "result.npz")).replace("OUT", str(out)) for a in option
     ]
     assert_clean_failure(cli(*args), tmp_path, out, *words)
+
+
+# -- issue 6 section 2: the inputs that escaped, as classes (one CLI run per class member) --
+def _urdf_file(text: str):
+    def mutate(d, tmp_path):
+        (tmp_path / "robot.urdf").write_text(text, encoding="utf-8")
+        d["robot"].update(urdf="robot.urdf", base="fixed", ee_frame="ee")
+        d.pop("base_path")
+        d["ee_path"].update(center=[0.6, 0.3, 0.0], moves_with_base=False)
+        d["actuators"] = {"default": {"kind": "unlimited"}}
+
+    return mutate
+
+
+def _urdf_dir(d, tmp_path):
+    (tmp_path / "robot.urdf").mkdir()
+    d["robot"]["urdf"] = "robot.urdf"
+
+
+def _nested(section: str, key: str, sub: str, value):
+    def mutate(d, tmp_path):
+        d[section][key] = {sub: value}
+
+    return mutate
+
+
+def _actuator(joint: str, **values):
+    def mutate(d, tmp_path):
+        d["actuators"][joint] = {"kind": "torque_speed", "stall": 5.0, "slope": 1.0, **values}
+
+    return mutate
+
+
+def _fixed_with_base_path(d, tmp_path):
+    d["robot"]["base"] = "fixed"
+
+
+ESCAPED_SCENARIOS = [
+    (
+        "offset_nan",
+        _nested("initial", "offset", "joint_1", math.nan),
+        ["initial.offset.joint_1 must be a finite number, got nan"],
+    ),
+    (
+        "rate_offset_inf",
+        _nested("initial", "rate_offset", "joint_1", math.inf),
+        ["initial.rate_offset.joint_1 must be a finite number, got inf"],
+    ),
+    (
+        "actuator_stall_nan",
+        _actuator("joint_2", stall=math.nan),
+        ["actuators.joint_2.stall must be a finite number, got nan"],
+    ),
+    (
+        "ee_center_minus_inf",
+        _set("ee_path", "center", [0.85, -math.inf, 0.3]),
+        ["ee_path.center[1] must be a finite number, got -inf"],
+    ),
+    (
+        "disturbance_amplitude_nan",
+        lambda d, tmp_path: d.update(disturbance={"amplitude": math.nan}),
+        ["disturbance.amplitude must be a finite number, got nan"],
+    ),
+    (
+        "fixed_base_with_base_path",
+        _fixed_with_base_path,
+        ["robot.base is 'fixed'", "a fixed base takes no base path"],
+    ),
+    (
+        # 2e7 s at 1 kHz needs terabytes on any machine: refused at once, with the estimate
+        "duration_cannot_fit",
+        _set("simulation", "duration", 2.0e7),
+        ["simulation.duration = 2e+07 s", "would run out of memory", "needs about", "available"],
+    ),
+    ("urdf_is_a_directory", _urdf_dir, ["robot.urdf is a directory"]),
+    (
+        "urdf_closed_loop",
+        _urdf_file(urdf(extra=joint("joint_3", "base", "link_2"))),
+        ["closed kinematic loop", "'link_2' has two parents"],
+    ),
+    (
+        "urdf_negative_izz",
+        _urdf_file(urdf(links={"link_1": link("link_1", izz="-0.02")})),
+        ["link 'link_1'", "izz=-0.02"],
+    ),
+    (
+        "urdf_massless_leaf",
+        _urdf_file(urdf(links={"link_2": link("link_2", None)})),
+        ["joint 'joint_2' moves link 'link_2'", "singular"],
+    ),
+    (
+        "urdf_zero_axis",
+        _urdf_file(urdf(joints={"joint_1": joint("joint_1", "base", "link_1", axis="0 0 0")})),
+        ["joint 'joint_1' has a zero axis"],
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("mutate", "words"),
+    [c[1:] for c in ESCAPED_SCENARIOS],
+    ids=[c[0] for c in ESCAPED_SCENARIOS],
+)
+def test_escaped_scenario(cli, short_scenario, write_scenario, tmp_path, mutate, words):
+    """Inputs that used to escape (NaN, loops, bad physics, ...) fail with one clean line."""
+    proc, out = _run_bad(cli, short_scenario, write_scenario, tmp_path, mutate)
+    assert_clean_failure(proc, tmp_path, out, *words)
+
+
+def test_inline_urdf_base_scenario_runs(cli, short_scenario, write_scenario, tmp_path):
+    """The fixed-arm scenario of the URDF cases runs with the unchanged inline URDF."""
+    _urdf_file(urdf())(short_scenario, tmp_path)
+    path = write_scenario(short_scenario, "good")
+    proc = cli("run", path, "--out", tmp_path / "out", "--no-replay", "--no-figures", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.parametrize("kind", ["arrays", "inline_tables"])
+def test_toml_nested_1000_deep(cli, tmp_path, kind):
+    """A scenario nested 1000 deep: one line naming the file and line, no RecursionError."""
+    path = tmp_path / "deep.toml"
+    n = 1000
+    deep = "[" * n + "]" * n if kind == "arrays" else "{ a = " * n + "1" + " }" * n
+    path.write_text(f'name = "deep"\nx = {deep}\n', encoding="utf-8")
+    out = tmp_path / "out"
+    line = assert_clean_failure(cli("run", path, "--out", out), tmp_path, out, "deep.toml")
+    assert "line 2" in line and "deeper than 32 levels" in line
+
+
+@pytest.mark.parametrize("command", ["run", "replay"])
+def test_a_directory_as_the_input_file(cli, tmp_path, command):
+    """A directory given as the scenario or the replay file: one line saying it is a directory."""
+    given = tmp_path / ("scenario.toml" if command == "run" else "result.npz")
+    given.mkdir()
+    out = tmp_path / "out"
+    args = ["--out", out] if command == "run" else ["--html", out / "replay.html"]
+    proc = cli(command, given, *args)
+    assert_clean_failure(proc, tmp_path, out, str(given), "is a directory")
+
+
+@pytest.fixture(scope="module")
+def good_result_file(tmp_path_factory):
+    """A valid result file to damage."""
+    path = tmp_path_factory.mktemp("result") / "good.npz"
+    good_result().save(path)
+    return path
+
+
+def _drop_variant(arr, hdr):
+    del hdr["metadata"]["robot"]["variant"]
+
+
+def _robot_string(arr, hdr):
+    hdr["metadata"]["robot"] = "mm2link"
+
+
+def _variant_unknown_key(arr, hdr):
+    hdr["metadata"]["robot"]["variant"]["colour"] = "red"
+
+
+def _all_nan(name):
+    def mutate(arr, hdr):
+        arr[name][:] = np.nan
+
+    return mutate
+
+
+def _one_coordinate(arr, hdr):
+    hdr["coordinate_names"] = ["x"]
+
+
+BAD_RESULTS = [
+    ("no_variant", _drop_variant, ["header lacks the field metadata.robot.variant"]),
+    ("robot_is_a_string", _robot_string, ["metadata.robot must be a table", "'mm2link'"]),
+    ("unknown_variant_key", _variant_unknown_key, ["metadata.robot.variant.colour", "valid:"]),
+    ("q_all_nan", _all_nan("q"), ["array q must hold finite numbers", "sample 0"]),
+    ("ee_pos_all_nan", _all_nan("ee_pos"), ["array ee_pos must hold finite numbers"]),
+    ("one_coordinate_name", _one_coordinate, ["must have shape (N, nv = 1)"]),
+]
+
+
+@pytest.mark.parametrize(
+    "mutate, words", [c[1:] for c in BAD_RESULTS], ids=[c[0] for c in BAD_RESULTS]
+)
+def test_replay_of_a_bad_result(cli, good_result_file, tmp_path, mutate, words):
+    """`smc-mm replay` of a damaged result names the field; no HTML is written."""
+    bad = write_result(good_result_file, tmp_path / "bad.npz", mutate)
+    out = tmp_path / "out"
+    proc = cli("replay", bad, "--html", out / "replay.html")
+    assert_clean_failure(proc, tmp_path, out, "bad.npz", *words)
+
+
+def test_replay_of_the_undamaged_copy(cli, good_result_file, tmp_path):
+    """The copy the bad results derive from replays (so each failure is its damage's)."""
+    copy = write_result(good_result_file, tmp_path / "copy.npz", lambda arr, hdr: None)
+    proc = cli("replay", copy, "--html", tmp_path / "replay.html")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "replay.html").is_file()

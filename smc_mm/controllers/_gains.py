@@ -12,9 +12,9 @@ def _check_numeric(name: str, value) -> None:
     """Refuse bools, strings and other non-numbers, alone or inside a sequence."""
     entries = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
     flat = np.asarray(entries, dtype=object).ravel() if len(entries) else []
-    bad = next((x for x in flat if not is_number(x)), None)
-    if bad is not None or (isinstance(value, np.ndarray) and value.dtype.kind == "b"):
-        shown = describe_value(value if bad is None else bad)
+    bad = [x for x in flat if not is_number(x)][:1]
+    if bad or (isinstance(value, np.ndarray) and value.dtype.kind == "b"):
+        shown = describe_value(bad[0] if bad else value)
         raise ArgumentTypeError(f"{name} must be a number or a list of numbers, got {shown}")
 
 
