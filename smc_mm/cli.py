@@ -5,8 +5,13 @@ Commands::
     smc-mm paper --out DIR            the paper's four gain cases on the packaged scenario
     smc-mm run SCENARIO.toml --out DIR    any scenario file (one case, or its [[cases]])
     smc-mm replay RESULT [--html FILE]    live meshcat replay, or a standalone HTML file
+    smc-mm init [NAME] [--out FILE]       a packaged scenario file to start your own from
+    smc-mm --version
 
-Errors are one line on stderr (``error: ...``) with exit code 1; bad usage exits 2.
+``python -m smc_mm ...`` is the same.  Errors are one line on stderr (``error: ...``) with exit
+code 1; bad usage exits 2.  SIGINT, SIGTERM and SIGHUP end a command through its cleanup (an
+output folder is left as it was, a viewer's server child is stopped) with one line
+``error: interrupted (SIGTERM)`` and exit code 128 + the signal number (130, 143, 129).
 """
 
 from __future__ import annotations
@@ -22,7 +27,12 @@ __all__ = ["main"]
 
 
 def _add_output_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder: created, or replaced whole if smc_mm wrote it (or it is empty)",
+    )
     p.add_argument("--no-replay", action="store_true", help="do not write HTML replays")
     p.add_argument("--no-figures", action="store_true", help="do not write figures")
     p.add_argument(
@@ -36,12 +46,15 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .templates import add_init_parser
     from .viewer.cli import add_replay_parser
 
     parser = argparse.ArgumentParser(
         prog="smc-mm",
         description="Sliding-mode trajectory tracking of URDF mobile manipulators.",
     )
+    parser.add_argument("--version", action="version", version=f"smc-mm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser(
         "paper",
@@ -61,22 +74,19 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_options(r)
     r.set_defaults(func=_cmd_run)
     add_replay_parser(sub)
+    add_init_parser(sub)
     return parser
 
 
-def _check_out(path: Path) -> None:
+def _run_and_report(scenario, args, command: str, extra_fn=None) -> list[dict]:
     from .errors import ConfigError
-
-    if path.exists() and not path.is_dir():
-        raise ConfigError(f"--out {path} exists and is not a folder")
-
-
-def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
-    from .errors import ConfigError
+    from .output_dir import OutputFolder
     from .report import format_table, write_report
     from .runner import run_cases
 
-    _check_out(args.out)
+    folder = OutputFolder(args.out, command, what="--out", info={"scenario": scenario.name})
+    for note in folder.prepare():  # refuse a folder smc_mm did not write before simulating
+        print(f"note: {note}", file=sys.stderr, flush=True)
     if not args.replay_fps > 0:
         raise ConfigError(f"--replay-fps must be > 0, got {args.replay_fps!r}")
 
@@ -89,7 +99,7 @@ def _run_and_report(scenario, args, extra_fn=None) -> list[dict]:
     if not args.quiet:
         print("writing results, figures and replays ...", file=sys.stderr, flush=True)
     records = write_report(
-        args.out,
+        folder,
         scenario,
         runs,
         figures=not args.no_figures,
@@ -115,11 +125,11 @@ def _cmd_paper(args) -> int:
         recs = [case_record(c, r, scen.transient) for c, r in runs]
         return {"claims": [c._asdict() for c in check_claims(recs)]}
 
-    records = _run_and_report(scenario, args, claims)
+    records = _run_and_report(scenario, args, "paper", claims)
     print("\nthe paper's claims:")
     for c in check_claims(records):
         print(f"  [{'holds' if c.holds else 'FAILS'}] {c.claim}: {c.detail}")
-    print(f"\nwrote {args.out / 'metrics.json'}")
+    print(f"\nwrote {Path(args.out) / 'metrics.json'}")
     return 0
 
 
@@ -127,32 +137,66 @@ def _cmd_run(args) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    _run_and_report(scenario, args)
-    print(f"\nwrote {args.out / 'metrics.json'}")
+    _run_and_report(scenario, args, "run")
+    print(f"\nwrote {Path(args.out) / 'metrics.json'}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``smc-mm``; returns the exit code."""
+    from .signals import signals_as_exceptions
+
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
-    except SmcMmError as exc:
+        with signals_as_exceptions():
+            return int(args.func(args) or 0)
+    except BaseException as exc:
+        code = _report(exc)
+        if code is None:
+            raise
+        return code
+
+
+def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The signal behind ``exc``: itself, one it was raised while handling, or ``None``.
+
+    A signal can cut an import or a write in two; cleanup code that then fails raises a second
+    exception "during handling of" the first.  That is still an interruption, not a bug.
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _report(exc: BaseException) -> int | None:
+    """Print the one error line of ``exc`` and return the exit code; ``None`` for a bug."""
+    from .signals import Interrupted
+
+    stop = _interruption(exc)
+    if isinstance(stop, Interrupted):
+        print(f"error: interrupted ({stop.signal_name})", file=sys.stderr)
+        return stop.exit_code
+    if stop is not None:
+        print("error: interrupted (SIGINT)", file=sys.stderr)
+        return 130
+    if isinstance(exc, SmcMmError):
         msg = " ".join(str(exc).split("\n"))
         print(f"error: {msg}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
-        return 130
-    except MemoryError as exc:  # e.g. a duration * control_rate too large to sample
+    if isinstance(exc, MemoryError):  # e.g. a duration * control_rate too large to sample
         msg = " ".join(str(exc).split()) or "MemoryError"
         print(f"error: out of memory: {msg}", file=sys.stderr)
         return 1
-    except OSError as exc:
+    if isinstance(exc, OSError):
         print(f"error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         return 1
+    return None
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -33,6 +33,7 @@ from .memory import available_memory, format_bytes, run_memory
 from .result import SimulationResult
 from .robot import RobotModel
 from .robustness import Disturbance, MeasurementNoise
+from .rolling_plant import RollingPlantStepper
 from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs, check_state
 
 if TYPE_CHECKING:
@@ -129,6 +130,9 @@ class SimulationConfig:
 def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, zd_offset=None):
     """(q0, v0) on the reference at t_0, shifted by offsets in tracked coordinates.
 
+    On a diff-drive base the base rates follow from the wheel rates (v0 = S nu0, rolling
+    without slip); offsets of the base rates are then ignored, those of the wheels act.
+
     Raises:
         ArgumentTypeError: robot or reference of the wrong type, a non-numeric offset.
         ConfigError: an offset that is not nv finite numbers.
@@ -140,7 +144,10 @@ def initial_state(robot: RobotModel, reference: JointReference, z_offset=None, z
         z0 = z0 + np.asarray(z_offset, dtype=float)
     if zd_offset is not None:
         zd0 = zd0 + np.asarray(zd_offset, dtype=float)
-    return robot.coords.configuration(z0), robot.coords.velocity(z0, zd0)
+    v0 = robot.coords.velocity(z0, zd0)
+    if getattr(robot, "rolling", None) is not None:
+        v0 = robot.rolling.velocity(v0[3:])
+    return robot.coords.configuration(z0), v0
 
 
 def simulate(
@@ -189,15 +196,27 @@ def simulate(
         q0 = q_init if q0 is None else q0
         v0 = v_init if v0 is None else v0
     q, v = check_state(plant, q0, v0)
+    if plant.rolling is not None:
+        slip = plant.rolling.A @ v
+        if not np.all(np.abs(slip) < 1e-9):
+            raise ConfigError(
+                "initial velocity v0 does not roll without slip: lateral, right and left wheel "
+                f"slip {np.round(slip, 6).tolist()} m/s; build it as robot.rolling.velocity(nu)"
+            )
 
     cm = plant.coords
-    stepper = PlantStepper(
-        plant.model,
-        actuators.stall,
-        actuators.slope,
-        config.integrator,
-        None if cm.planar is None else cm.planar[1],
-    )
+    if plant.rolling is not None:  # diff-drive base: the reduced (rolling) dynamics
+        stepper = RollingPlantStepper(
+            plant.model, plant.rolling, actuators.stall, actuators.slope, config.integrator
+        )
+    else:
+        stepper = PlantStepper(
+            plant.model,
+            actuators.stall,
+            actuators.slope,
+            config.integrator,
+            None if cm.planar is None else cm.planar[1],
+        )
     names = plant.coordinate_names
     D = None if disturbance is None else disturbance.sample(t, names)
     dQ, dV = (None, None) if noise is None else noise.sample(n, names)
