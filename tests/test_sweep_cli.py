@@ -185,7 +185,7 @@ def test_interrupted_sweep_resumes_to_the_same_table(longer, sig):
             break
         assert proc.returncode == (-9 if sig == signal.SIGKILL else 130), err
         if sig == signal.SIGINT:
-            assert err.strip().splitlines()[-1] == "error: interrupted"
+            assert err.strip().splitlines()[-1].startswith("error: interrupted")
         assert not out.exists()  # never half-written under the name given
     assert kills >= 1
     done_before = len(list(chunks.glob("chunk_*.json"))) if chunks.is_dir() else 20

@@ -20,13 +20,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..metrics import compute_metrics
 from ..runner import prepare
@@ -177,26 +175,24 @@ def search_payload(scenario: Scenario, progress=None) -> list[dict]:
 def run_payload(scenario: Scenario, out: Path, stream=None) -> dict:
     """Search and write ``out/payload.json`` and ``out/payload.csv``; returns the document.
 
-    The folder is built beside ``out`` and moved into place whole.  An existing ``out`` is
-    replaced only when it holds an earlier ``payload.json`` and nothing else of note.
+    The folder is one transaction (:class:`~smc_mm.output_dir.OutputFolder`): a folder smc_mm
+    did not write is refused before any simulation, and ``out`` is replaced whole or not at all.
     """
-    out = Path(out)
-    if out.exists() and (
-        not out.is_dir() or (any(out.iterdir()) and not (out / "payload.json").is_file())
-    ):
-        raise ConfigError(f"--out {out} exists and is not a folder smc-mm payload wrote")
+    from ..output_dir import OutputFolder
+
+    folder = OutputFolder(out, "payload", what="--out", info={"scenario": scenario.name})
+    for note in folder.prepare():
+        if stream is not None:
+            print(f"note: {note}", file=stream, flush=True)
 
     def progress(r, n, left):
         if stream is not None:
-            print(
-                f"payload: round {r}: {n} runs, {left} case(s) still open", file=stream, flush=True
-            )
+            print(f"payload: round {r}: {n} runs, {left} case(s) open", file=stream, flush=True)
 
     rows = search_payload(scenario, progress)
-    spec = scenario.payload
     doc = {
         "scenario": scenario.describe(),
-        "criteria": dataclasses.asdict(spec),
+        "criteria": dataclasses.asdict(scenario.payload),
         "transient_s": scenario.transient,
         "cases": rows,
     }
@@ -208,23 +204,7 @@ def run_payload(scenario: Scenario, out: Path, stream=None) -> dict:
             for r in rows
         ]
     )
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.payload-", dir=out.parent))
-    try:
-        (tmp / "payload.json").write_text(json.dumps(doc, indent=2, allow_nan=True) + "\n")
+    with folder as tmp:
+        write_text_atomic(tmp / "payload.json", json.dumps(doc, indent=2, allow_nan=True) + "\n")
         table.to_csv(tmp / "payload.csv", index=False, float_format="%.17g")
-        for f in tmp.iterdir():
-            with open(f, "rb") as fh:
-                os.fsync(fh.fileno())
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = out.parent / f".{out.name}.payload-old"
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return doc
