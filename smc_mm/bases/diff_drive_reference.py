@@ -101,9 +101,11 @@ def check_base_path(projection, t, base) -> None:
         k = int(back[0])
         ahead = np.flatnonzero(V[:k] > SPEED_TOL)
         if ahead.size:
+            j = int(ahead[-1])
+            cusp = j + int(np.argmin(np.abs(V[j : k + 1])))  # where the speed passes 0
             raise ConfigError(
-                f"base path has a cusp at {_when(t, k)}: the forward speed changes sign "
-                f"({V[int(ahead[-1])]:+.3g} m/s before, {V[k]:+.3g} m/s after); Kanayama's law "
+                f"base path has a cusp at {_when(t, cusp)}: the forward speed changes sign "
+                f"({V[j]:+.3g} m/s before, {V[k]:+.3g} m/s after); Kanayama's law "
                 "follows forward motion only (split the path at the cusp)"
             )
         raise ConfigError(
