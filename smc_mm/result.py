@@ -65,7 +65,8 @@ class SimulationResult:
         base_pose: Base world pose (x [m], y [m], yaw [rad]), (N, 3) (zeros for a fixed base).
         base_ref: Base reference pose, (N, 3).
         coordinate_names: Names of the nv tracked coordinates.
-        arm_index: v indices of the arm joints.
+        arm_index: v indices of the actuated joints (the arm; with a diff-drive base also its
+            wheels).
         metadata: JSON-serialisable description: ``robot`` (rebuilds the model), ``controller``,
             ``actuators``, ``simulation``, ``scenario``, library versions.
     """

@@ -68,6 +68,7 @@ ROBOT_KEYS = {
     "posture": ((_NUMBER_MAP, type(None)), False),
     "mount": ((dict, type(None)), False),
     "name": ((str, type(None)), False),
+    "base_options": ((dict, type(None)), False),  # a diff_drive base's wheels, radius, track
 }
 """``metadata.robot`` key -> (type or tuple of types, required)."""
 

@@ -386,6 +386,8 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
         base_pose=base_pose,
         base_ref=np.asarray(reference.base.p),
         coordinate_names=plant.coordinate_names,
-        arm_index=plant.arm_v_index,
+        # the joints driven by actuators: the arm, and a diff-drive base's wheels (so their
+        # torques, angles and limits appear in the figures and metrics like the arm's)
+        arm_index=plant.actuated_v_index if plant.rolling is not None else plant.arm_v_index,
         metadata=meta,
     )
