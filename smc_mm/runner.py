@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .actuators import ActuatorLimits
+from .bases import base_from_kind
 from .controllers import ComputedTorqueController, Controller, SlidingModeController
 from .errors import ConfigError
 from .reference import JointReference, joint_reference
@@ -49,7 +50,8 @@ def prepare(scenario: Scenario) -> Prepared:
     Raises:
         UrdfError, FrameError, ConfigError, UnreachableError: see the called constructors.
     """
-    plant = RobotModel(scenario.urdf, scenario.base, scenario.ee_frame, scenario.plant)
+    base = base_from_kind(scenario.base, scenario.base_options or None)
+    plant = RobotModel(scenario.urdf, base, scenario.ee_frame, scenario.plant)
     nominal = plant.with_variant(scenario.nominal)
     runs = len(scenario.case_list())  # every case's result is kept until the report is written
     scenario.simulation.check_memory(

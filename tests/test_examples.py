@@ -24,9 +24,14 @@ PROMISED = {
     + [f"{d}/{f}" for d in PAPER_DIRS for f in ("result.npz", *CASE_FIGURES)],
     "custom_scenario.py": ["result.npz", *CASE_FIGURES],
     "robustness.py": ["robustness.png"],
+    "diff_drive.py": ["result.npz", "replay.html", *CASE_FIGURES],
 }
 # The example scenario files, and whether their run also writes the HTML replays.
-TOML_REPLAY = {"fast_circle.toml": True, "fixed_arm.toml": False}
+TOML_REPLAY = {
+    "fast_circle.toml": True,
+    "fixed_arm.toml": False,
+    "paper_diffdrive_scurve.toml": True,
+}
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -7,7 +7,8 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 (the paper's four cases are such a list).  Unknown keys are errors naming the key's path.
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
-Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
+Each section has its own reader module beside this one (:mod:`.robot` with
+:mod:`.diff_drive` for a differential-drive base's keys, :mod:`.paths`,
 :mod:`.controller`, :mod:`.plant`, :mod:`.simulation`, :mod:`.robustness`), all built on
 :class:`.table.Table`.
 """
@@ -29,6 +30,7 @@ from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
 from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
+from .diff_drive import read_diff_drive
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
 from .robot import read_ik, read_robot
@@ -70,6 +72,7 @@ class Scenario:
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
     disturbance: Disturbance | None = None
     noise: MeasurementNoise | None = None
+    base_options: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
@@ -98,7 +101,9 @@ def scenario_from_dict(
     top = Table(data, "", source)
     name = top.get("name", str, Path(source).stem)
     description = top.get("description", str, "")
-    urdf, base, ee_frame = read_robot(top.sub("robot"), base_dir)
+    rob = top.sub("robot")
+    base_options = read_diff_drive(rob)  # wheels, radius, track, tracking gains
+    urdf, base, ee_frame = read_robot(rob, base_dir)
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
     ik, elbow = read_ik(top.sub("ik"))
@@ -138,6 +143,7 @@ def scenario_from_dict(
         raw=data,
         disturbance=disturbance,
         noise=noise,
+        base_options=base_options,
     )
 
 
