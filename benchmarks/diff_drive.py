@@ -8,7 +8,8 @@ circle, +0.1 rad on both arm joints), prepared once; only the robot differs:
 - diff_drive: ``mm2link_diffdrive.urdf`` (wheels as continuous joints), Kanayama's law turning the
   base path into wheel-rate references, Eq. 12 in reduced coordinates (one RNEA) and the rolling
   plant (one KKT forward-dynamics call per step).
-The runs alternate (holonomic, diff_drive, holonomic, ...) so that a noisy, shared machine loads
+Both carry the paper's Eq. 23 on the arm and no base limit (the wheels unlimited).  The runs
+alternate (holonomic, diff_drive, holonomic, ...) so that a noisy, shared machine loads
 both alike; the table gives medians of the whole simulate() call and of its control loop, per
 control step, and their ratio.  Target (issue 8): diff_drive <= 1.5 x holonomic.
 """
@@ -20,11 +21,14 @@ import dataclasses
 import statistics
 import time
 
+from smc_mm.actuators import TorqueSpeedLimit
 from smc_mm.paper import paper_scenario_path
 from smc_mm.resources import packaged_urdf
 from smc_mm.runner import make_controller, prepare
 from smc_mm.scenario import load_scenario
 from smc_mm.simulator import simulate
+
+WHEELS = ("wheel_left_joint", "wheel_right_joint")
 
 
 def _once(scenario, case, prepared) -> tuple[float, float]:
@@ -50,8 +54,15 @@ def main() -> None:
     args = parser.parse_args()
 
     holo = load_scenario(paper_scenario_path())
+    # The same limits on both: Eq. 23 on the arm, none on the base (the paper gives none; on the
+    # diff-drive base that means the wheels, which would otherwise get their URDF effort).
+    actuators = {**holo.actuators, **{w: TorqueSpeedLimit() for w in WHEELS}}
     dd = dataclasses.replace(
-        holo, urdf=packaged_urdf("mm2link_diffdrive.urdf"), base="diff_drive", name="paper_dd"
+        holo,
+        urdf=packaged_urdf("mm2link_diffdrive.urdf"),
+        base="diff_drive",
+        name="paper_dd",
+        actuators=actuators,
     )
     runs = {}
     for label, scenario in (("holonomic", holo), ("diff_drive", dd)):
