@@ -3,13 +3,16 @@
 Layers, each importing only those below it:
 
 0. used by every layer: :mod:`~smc_mm.errors`, :mod:`~smc_mm.atomic` (whole-or-nothing file
-   writes), :mod:`~smc_mm.signals` (SIGINT/SIGTERM/SIGHUP as exceptions);
+   writes), :mod:`~smc_mm.signals` (SIGINT/SIGTERM/SIGHUP as exceptions),
+   :mod:`~smc_mm._validate` (argument checks), :mod:`~smc_mm.memory` (memory of a run);
 1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
-   :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`;
-2. robot model (Pinocchio): :mod:`~smc_mm.robot`, :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
-   :mod:`~smc_mm.reference`;
+   :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result` with :mod:`~smc_mm.result_checks` (on load it
+   rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it);
+2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics),
+   :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
+   (with :mod:`~smc_mm.reference_inputs`);
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
-   :mod:`~smc_mm.simulator`;
+   :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
    :mod:`~smc_mm.runner`, :mod:`~smc_mm.output_dir` (transactional output folders),
    :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`;
@@ -28,6 +31,7 @@ from .controllers import (
     SmcGains,
 )
 from .errors import (
+    ArgumentTypeError,
     ConfigError,
     FrameError,
     OutputFolderError,
@@ -54,6 +58,7 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "ArgumentTypeError",
     "CirclePath",
     "ComputedTorqueController",
     "ConfigError",

@@ -25,10 +25,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._validate import check_reference_inputs
 from .errors import ConfigError, UnreachableError
 from .ik import ELBOWS, PinocchioIK, TwoLinkIK
 from .ik.two_link import where
+from .reference_inputs import check_reference_inputs
 from .trajectories.sample import PathSample
 
 __all__ = [
