@@ -16,6 +16,7 @@ from .controllers import Controller
 from .errors import ArgumentTypeError, ConfigError
 from .reference import JointReference
 from .robot import RobotModel
+from .robustness import Disturbance, MeasurementNoise
 
 __all__ = [
     "UNIT_TOLERANCE",
@@ -71,7 +72,9 @@ def check_initial_state_inputs(robot, reference, z_offset, zd_offset):
     return tuple(out)
 
 
-def check_simulate_inputs(plant, controller, reference, actuators, config, q0, v0, metadata):
+def check_simulate_inputs(
+    plant, controller, reference, actuators, config, q0, v0, metadata, disturbance=None, noise=None
+):
     """Check and default the arguments of ``simulate``; returns (actuators, config, metadata).
 
     ``q0`` and ``v0`` are checked by :func:`check_state` once their defaults are known.
@@ -91,6 +94,10 @@ def check_simulate_inputs(plant, controller, reference, actuators, config, q0, v
         check_instance("actuators", actuators, ActuatorLimits)
     config = config if config is not None else SimulationConfig()
     check_instance("config", config, SimulationConfig)
+    if disturbance is not None:
+        check_instance("disturbance", disturbance, Disturbance, "a Disturbance or None")
+    if noise is not None:
+        check_instance("noise", noise, MeasurementNoise, "a MeasurementNoise or None")
     if metadata is not None and not isinstance(metadata, dict):
         raise ArgumentTypeError(f"metadata must be a dict or None, got {type(metadata).__name__}")
     if controller.model.nq != plant.nq or controller.model.nv != plant.nv:

@@ -183,7 +183,7 @@ def simulate(
         SimulationDivergedError: non-finite or runaway state (names the time).
     """
     actuators, config, metadata = check_simulate_inputs(
-        plant, controller, reference, actuators, config, q0, v0, metadata
+        plant, controller, reference, actuators, config, q0, v0, metadata, disturbance, noise
     )
     nv = plant.nv
     if actuators is None:

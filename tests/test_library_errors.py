@@ -39,6 +39,7 @@ from smc_mm import (
     simulate,
 )
 from smc_mm.errors import ArgumentTypeError
+from smc_mm.ik import PinocchioIK
 
 ROBOT = RobotModel()
 CONFIG = SimulationConfig(duration=0.02)
@@ -259,6 +260,16 @@ CASES = [
     ("simulate_config_dict", _sim(config={"duration": 1}), T, TypeError, ["config"]),
     ("simulate_metadata", _sim(metadata=["x"]), T, TypeError, ["metadata", "dict"]),
     ("simulate_q0_text", _sim(q0=["a"] * 6), T, TypeError, ["q0", "'a'", "6 numbers"]),
+    ("simulate_disturbance", _sim(disturbance=3), T, TypeError, ["disturbance", "Disturbance"]),
+    ("simulate_noise", _sim(noise="x"), T, TypeError, ["noise", "MeasurementNoise", "'x'"]),
+    ("ik_robot_none", lambda: PinocchioIK(None), T, TypeError, ["robot", "RobotModel", "None"]),
+    (
+        "ik_target_short",
+        lambda: PinocchioIK(ROBOT).solve_configuration([1.0, 2.0], [0.0, 0.0, 0.0]),
+        C,
+        ValueError,
+        ["p_target", "3 numbers", "(2,)"],
+    ),
     ("simulate_q0_none_entries", _sim(q0=[None] * 6), T, TypeError, ["q0", "None"]),
     ("simulate_q0_short", _sim(q0=np.zeros(5)), C, ValueError, ["q0", "6 numbers", "(5,)"]),
     ("simulate_v0_2d", _sim(v0=np.zeros((1, 5))), C, ValueError, ["v0", "5 numbers", "(1, 5)"]),

@@ -24,7 +24,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .._validate import check_instance, check_vector
 from ..errors import ConfigError, UnreachableError
+from ..robot import RobotModel
 from ..trajectories.sample import PathSample, as_times, finite_number
 from .two_link import where
 
@@ -67,6 +69,7 @@ class PinocchioIK:
         max_step: float = 0.5,
         min_sv_ratio: float = 1e-6,
     ) -> None:
+        check_instance("robot", robot, RobotModel)
         self.robot = robot
         self.damping = finite_number("damping", damping, "m^2")
         self.tol = finite_number("tol", tol, "m")
@@ -126,7 +129,7 @@ class PinocchioIK:
         """
         model, data, fid = self.robot.model, self.robot.data, self.robot.ee_frame_id
         coords = self.robot.coords
-        p_target = np.asarray(p_target, dtype=float)
+        p_target = check_vector("p_target", p_target, 3, what="world x, y, z [m]")
         z = self._full(z_base, self.q_arm_init if z_arm_init is None else z_arm_init)
         reg = self.damping * np.eye(self.arm.size)
         for it in range(self.max_iter + 1):
