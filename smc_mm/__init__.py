@@ -3,11 +3,12 @@
 Layers, each importing only those below it:
 
 1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
-   :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`;
+   :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`, :mod:`~smc_mm.robustness`;
 2. robot model (Pinocchio): :mod:`~smc_mm.robot`, :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
    :mod:`~smc_mm.reference`;
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
-   :mod:`~smc_mm.simulator`;
+   :mod:`~smc_mm.simulator`, and beside it the batched lockstep engine :mod:`~smc_mm.batch`
+   (its vectorised lanes in :mod:`~smc_mm.batch_lanes`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.runner`, :mod:`~smc_mm.report`,
    :mod:`~smc_mm.paper`;
 5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat),
@@ -17,6 +18,7 @@ Layers, each importing only those below it:
 from __future__ import annotations
 
 from .actuators import PAPER_ARM_LIMITS, ActuatorLimits, TorqueSpeedLimit
+from .batch import BatchCase, simulate_batch
 from .controllers import (
     ComputedTorqueController,
     Controller,
@@ -39,6 +41,7 @@ from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
 from .robot import ModelVariant, RobotModel
+from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
@@ -50,12 +53,15 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "BatchCase",
     "CirclePath",
     "ComputedTorqueController",
     "ConfigError",
     "Controller",
+    "Disturbance",
     "FrameError",
     "JointReference",
+    "MeasurementNoise",
     "ModelVariant",
     "PDGains",
     "PathSample",
@@ -81,5 +87,6 @@ __all__ = [
     "joint_reference",
     "load_scenario",
     "simulate",
+    "simulate_batch",
     "switching_function",
 ]

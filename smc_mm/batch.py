@@ -206,12 +206,13 @@ def simulate_batch(
     Qh = np.empty((N, n, nq))  # case-major: each case's history is one contiguous block
     Vh = np.empty((N, n, nv))
     Th = np.empty((N, n, nv))
-    stopped: dict[int, int] = {}  # case -> first bad sample
+    stopped: dict[int, int] = {}  # case -> the sample at which its runaway was seen
     wall = time.perf_counter()
-    _lockstep(
-        robot, reference, actuators, config, cases, plants, nominals, num_threads,
-        q0, v0, dist, noise, Qh, Vh, Th, stopped,
-    )  # fmt: skip
+    with np.errstate(invalid="ignore", over="ignore"):  # runaway lanes may overflow first
+        _lockstep(
+            robot, reference, actuators, config, cases, controllers, plants, nominals,
+            num_threads, q0, v0, dist, noise, Qh, Vh, Th, stopped,
+        )  # fmt: skip
     loop_s = time.perf_counter() - wall
 
     out: list = []
@@ -252,7 +253,7 @@ def simulate_batch(
 
 
 def _lockstep(
-    robot, reference, actuators, config, cases, plants, nominals, threads,
+    robot, reference, actuators, config, cases, controllers, plants, nominals, threads,
     q0, v0, dist, noise, Qh, Vh, Th, stopped,
 ) -> None:  # fmt: skip
     """The control loop over every active lane; fills the histories and ``stopped``."""
@@ -275,7 +276,13 @@ def _lockstep(
     def build(active):
         sel = slice(None) if len(active) == len(cases) else np.asarray(active, dtype=np.intp)
         lanes = Lanes(
-            [cases[i] for i in active], robot.coords, pin_plants, pin_nominals, actuators, threads
+            [cases[i] for i in active],
+            [controllers[i] for i in active],
+            robot.coords,
+            pin_plants,
+            pin_nominals,
+            actuators,
+            threads,
         )
         return (
             sel,
@@ -289,19 +296,22 @@ def _lockstep(
     for k in range(n):
         Qh[sel, k] = q
         Vh[sel, k] = v
-        with np.errstate(invalid="ignore", over="ignore"):
+        # Runaway check every 16 steps and at the end, as in simulate(); the first offending
+        # sample is found in the case's record.  A runaway lane runs on for at most 15 steps
+        # (no operation mixes lanes, so its NaNs cannot reach the others).
+        if not k & 15 or k == n - 1:
             bad = ~(np.einsum("ij,ij->i", v, v) < vmax2)
             if cap is not None:
                 bad |= ~(np.abs(v) < cap).all(axis=1)
-        if bad.any():  # drop the runaway lanes from the lockstep
-            keep = ~bad
-            for lane in np.flatnonzero(bad).tolist():
-                stopped[active[lane]] = k
-            active = [c for c, ok in zip(active, keep.tolist()) if ok]
-            if not active:
-                return
-            q, v = q[keep], v[keep]
-            sel, lanes, d_lanes, dq_lanes, dv_lanes = build(active)
+            if bad.any():  # drop the runaway lanes from the lockstep
+                keep = ~bad
+                for lane in np.flatnonzero(bad).tolist():
+                    stopped[active[lane]] = k
+                active = [c for c, ok in zip(active, keep.tolist()) if ok]
+                if not active:
+                    return
+                q, v = q[keep], v[keep]
+                sel, lanes, d_lanes, dq_lanes, dv_lanes = build(active)
         qm, vm = q, v
         if dq_lanes is not None:  # the controller reads q (+) dq, v + dv
             rows, dq = dq_lanes

@@ -28,8 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .controllers import PDGains, SmcGains
-from .controllers._gains import per_coordinate
+from .controllers import SmcGains
 from .switching import vector_form
 
 __all__ = ["DynamicsGroup", "Lanes"]
@@ -42,40 +41,43 @@ class DynamicsGroup:
     """Lanes that share one Pinocchio model, with what their batched calls need.
 
     Attributes:
-        rows: Lane indices (a slice when the group is every lane).
+        rows: Lane indices: ``slice(None)`` for every lane, an index array for several, an
+            int for a lane alone in its group.
         model: The Pinocchio model.
-        pool: A ``pin.ModelPool`` of ``threads`` copies (``None`` for a group of one lane).
+        pool: A ``pin.ModelPool`` of ``threads`` copies (``None`` for a lane alone).
         data: Data for the single-lane calls.
         threads: Threads of the parallel calls.
     """
 
-    rows: slice | np.ndarray
+    rows: slice | np.ndarray | int
     model: object
     pool: object
     data: object
     threads: int
 
     def rnea(self, Q, V, A, out) -> None:
-        """Out[rows] = RNEA(Q, V, A)[rows] (Q, V, A already restricted to the group)."""
+        """Out[rows] = RNEA(Q, V, A)[rows]."""
+        r = self.rows
         if self.pool is None:
-            out[self.rows] = pin.rnea(self.model, self.data, Q[0], V[0], A[0])
-        elif isinstance(self.rows, slice):
+            out[r] = pin.rnea(self.model, self.data, Q[r], V[r], A[r])
+        elif isinstance(r, slice):
             pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
         else:
-            res = np.empty(A.shape)
-            pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, res.T)
-            out[self.rows] = res
+            res = np.empty((len(r), A.shape[1]))
+            pin.rneaInParallel(self.threads, self.pool, Q[r].T, V[r].T, A[r].T, res.T)
+            out[r] = res
 
     def aba(self, Q, V, T, out) -> None:
         """Out[rows] = ABA(Q, V, T)[rows] in the WORLD convention."""
+        r = self.rows
         if self.pool is None:
-            out[self.rows] = pin.aba(self.model, self.data, Q[0], V[0], T[0], _WORLD)
-        elif isinstance(self.rows, slice):
+            out[r] = pin.aba(self.model, self.data, Q[r], V[r], T[r], _WORLD)
+        elif isinstance(r, slice):
             pin.abaInParallel(self.threads, self.pool, Q.T, V.T, T.T, out.T)
         else:
-            res = np.empty(T.shape)
-            pin.abaInParallel(self.threads, self.pool, Q.T, V.T, T.T, res.T)
-            out[self.rows] = res
+            res = np.empty((len(r), T.shape[1]))
+            pin.abaInParallel(self.threads, self.pool, Q[r].T, V[r].T, T[r].T, res.T)
+            out[r] = res
 
 
 def _groups(keys: list, models: dict, threads: int) -> list[DynamicsGroup]:
@@ -86,8 +88,12 @@ def _groups(keys: list, models: dict, threads: int) -> list[DynamicsGroup]:
     out = []
     for key, lanes in order.items():
         model = models[key]
-        rows = slice(None) if len(lanes) == len(keys) else np.asarray(lanes, dtype=np.intp)
-        pool = pin.ModelPool(model, threads) if len(lanes) > 1 else None
+        if len(lanes) == 1:
+            rows, pool = lanes[0], None
+        else:
+            all_lanes = len(lanes) == len(keys)
+            rows = slice(None) if all_lanes else np.asarray(lanes, dtype=np.intp)
+            pool = pin.ModelPool(model, threads)
         out.append(DynamicsGroup(rows, model, pool, model.createData(), threads))
     return out
 
@@ -97,6 +103,8 @@ class Lanes:
 
     Args:
         cases: The :class:`~smc_mm.batch.BatchCase` of each lane.
+        controllers: The single-run controller of each lane (its gains, resolved per
+            coordinate, are the ones the lanes use).
         coords: The robot's :class:`~smc_mm.robot.CoordinateMap`.
         plants: Pinocchio plant model by ``ModelVariant``.
         nominals: Pinocchio nominal model by ``ModelVariant``.
@@ -104,9 +112,8 @@ class Lanes:
         threads: Threads of Pinocchio's parallel calls.
     """
 
-    def __init__(self, cases, coords, plants, nominals, actuators, threads: int) -> None:
+    def __init__(self, cases, controllers, coords, plants, nominals, actuators, threads) -> None:
         self.n = len(cases)
-        nv = coords.nv
         self.coords = coords
         self.actuators = actuators
         self.plant_groups = _groups([c.plant for c in cases], plants, threads)
@@ -120,19 +127,17 @@ class Lanes:
         for key in dict.fromkeys(keys):
             lanes = [i for i, k in enumerate(keys) if k == key]
             rows = slice(None) if len(lanes) == self.n else np.asarray(lanes, dtype=np.intp)
-            gains = [cases[i].gains for i in lanes]
+            ctrls = [controllers[i] for i in lanes]
             if key[0] == "smc":
+                # phi(x) = b f(a x) with a folded into 1/Phi and b into k, as the controller does.
                 f, a, b = vector_form(key[1])
-                lam = np.array([per_coordinate(g.lam, nv, "lambda", positive=True) for g in gains])
-                k = np.array([per_coordinate(g.k, nv, "k", positive=True) for g in gains])
-                bnd = np.array(
-                    [per_coordinate(g.boundary, nv, "boundary", positive=True) for g in gains]
-                )
-                self.laws.append((rows, "smc", (f, lam, b * k, a * (1.0 / bnd))))
+                lam = np.array([c.lam for c in ctrls])
+                k = b * np.array([c.k for c in ctrls])
+                ib = a * (1.0 / np.array([c.boundary for c in ctrls]))
+                self.laws.append((rows, "smc", (f, lam, k, ib)))
             else:
-                assert all(isinstance(g, PDGains) for g in gains)
-                kp = np.array([per_coordinate(g.kp, nv, "kp", positive=True) for g in gains])
-                kd = np.array([per_coordinate(g.kd, nv, "kd", positive=True) for g in gains])
+                kp = np.array([c.kp for c in ctrls])
+                kd = np.array([c.kd for c in ctrls])
                 self.laws.append((rows, "pd", (kp, kd)))
 
     def command(self, Q, V, z_ref, zd_ref, zdd_ref) -> np.ndarray:
@@ -178,8 +183,4 @@ class Lanes:
     @staticmethod
     def _each(groups, name, Q, V, X, out) -> None:
         for g in groups:
-            if isinstance(g.rows, slice):
-                getattr(g, name)(Q, V, X, out)
-            else:
-                r = g.rows
-                getattr(g, name)(Q[r], V[r], X[r], out)
+            getattr(g, name)(Q, V, X, out)
