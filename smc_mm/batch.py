@@ -32,14 +32,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .actuators import ActuatorLimits
-from .batch_lanes import Lanes
+from .batch_lanes import Lanes, ScalarLanes
 from .controllers import ComputedTorqueController, PDGains, SlidingModeController, SmcGains
 from .errors import ConfigError, SimulationDivergedError
 from .integrators import advance, semi_implicit_euler
 from .robot import ModelVariant, RobotModel
 from .robot.batch_manifold import BatchIntegrator
 from .robustness import Disturbance, MeasurementNoise
-from .simulator import SimulationConfig, _assemble, _check_reference, _Runaway, initial_state
+from .simulator import (
+    SimulationConfig,
+    _assemble,
+    _check_reference,
+    _Runaway,
+    initial_state,
+    plant_stepper,
+)
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -123,6 +130,11 @@ class BatchCase:
             "z_offset": None if self.z_offset is None else list(self.z_offset),
             "zd_offset": None if self.zd_offset is None else list(self.zd_offset),
         }
+
+
+def _vectorised(robot: RobotModel) -> bool:
+    """True when the lanes have a vectorised law and plant (planar or fixed base)."""
+    return robot.base.kind in ("planar", "fixed") and getattr(robot, "rolling", None) is None
 
 
 def _variant_models(robot: RobotModel, variants) -> dict[ModelVariant, RobotModel]:
@@ -273,17 +285,25 @@ def _lockstep(
     active = list(range(len(cases)))
     q, v = q0, v0
 
+    vector = _vectorised(robot)
+    steppers = {k: plant_stepper(m, actuators, config) for k, m in plants.items()}
+
     def build(active):
         sel = slice(None) if len(active) == len(cases) else np.asarray(active, dtype=np.intp)
-        lanes = Lanes(
-            [cases[i] for i in active],
-            [controllers[i] for i in active],
-            robot.coords,
-            pin_plants,
-            pin_nominals,
-            actuators,
-            threads,
-        )
+        if vector:
+            lanes = Lanes(
+                [cases[i] for i in active],
+                [controllers[i] for i in active],
+                robot.coords,
+                pin_plants,
+                pin_nominals,
+                actuators,
+                threads,
+            )
+        else:
+            lanes = ScalarLanes(
+                [controllers[i] for i in active], [steppers[cases[i].plant] for i in active]
+            )
         return (
             sel,
             lanes,

@@ -19,6 +19,11 @@ case, so cases with different masses cannot share a call), ``pin.rnea`` / ``pin.
 alone in its group.  ABA always runs in Pinocchio's WORLD convention (the one its parallel ABA
 uses) so a case's floating-point operations do not depend on which group it lands in.  No
 reduction runs across cases, so a case's numbers do not depend on the batch around it.
+
+:class:`ScalarLanes` is the per-lane path for robots whose law or plant has no vectorised form
+here (a base kind other than planar or fixed, e.g. a differential drive): each lane calls its
+single-run controller and plant stepper, still in lockstep (same divergence handling, noise,
+disturbance and results; no speed-up, but exactly the single run's arithmetic).
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ import pinocchio as pin
 from .controllers import SmcGains
 from .switching import vector_form
 
-__all__ = ["DynamicsGroup", "Lanes"]
+__all__ = ["DynamicsGroup", "Lanes", "ScalarLanes"]
 
 _WORLD = pin.Convention.WORLD
 
@@ -184,3 +189,39 @@ class Lanes:
     def _each(groups, name, Q, V, X, out) -> None:
         for g in groups:
             getattr(g, name)(Q, V, X, out)
+
+
+class ScalarLanes:
+    """Lanes stepped one by one with the single-run controller and plant stepper.
+
+    Args:
+        controllers: The single-run controller of each lane.
+        steppers: The plant stepper of each lane
+            (:func:`smc_mm.simulator.plant_stepper` of its plant).
+    """
+
+    def __init__(self, controllers, steppers) -> None:
+        self.n = len(controllers)
+        self.controllers = list(controllers)
+        self.steppers = list(steppers)
+
+    def command(self, Q, V, z_ref, zd_ref, zdd_ref) -> np.ndarray:
+        """Commanded torque (N, nv): each lane's controller at its measured state."""
+        rows = z_ref.tolist(), zd_ref.tolist(), zdd_ref.tolist()
+        tau = np.empty(V.shape)
+        for i, ctrl in enumerate(self.controllers):
+            tau[i] = ctrl.compute(Q[i], V[i], *rows)
+        return tau
+
+    def acceleration(self, Q, V, tau, disturbance) -> np.ndarray:
+        """Plant acceleration (N, nv): each lane's stepper, plus its disturbance."""
+        d = None
+        if disturbance is not None:
+            rows, values = disturbance
+            d = [None] * self.n
+            for j, i in enumerate(range(self.n)[rows] if isinstance(rows, slice) else rows):
+                d[i] = values[j]
+        a = np.empty(V.shape)
+        for i, stepper in enumerate(self.steppers):
+            a[i] = stepper.acceleration(Q[i], V[i], tau[i], None if d is None else d[i])
+        return a

@@ -190,14 +190,7 @@ def simulate(
         v0 = v_init if v0 is None else v0
     q, v = check_state(plant, q0, v0)
 
-    cm = plant.coords
-    stepper = PlantStepper(
-        plant.model,
-        actuators.stall,
-        actuators.slope,
-        config.integrator,
-        None if cm.planar is None else cm.planar[1],
-    )
+    stepper = plant_stepper(plant, actuators, config)
     names = plant.coordinate_names
     D = None if disturbance is None else disturbance.sample(t, names)
     dQ, dV = (None, None) if noise is None else noise.sample(n, names)
@@ -272,6 +265,21 @@ def simulate(
         "steps": n,
     }
     return result
+
+
+def plant_stepper(plant: RobotModel, actuators: ActuatorLimits, config: SimulationConfig):
+    """The object that steps this plant over one control period (see :mod:`smc_mm.integrators`).
+
+    ``simulate`` and the per-lane path of :func:`smc_mm.batch.simulate_batch` both build it here.
+    """
+    cm = plant.coords
+    return PlantStepper(
+        plant.model,
+        actuators.stall,
+        actuators.slope,
+        config.integrator,
+        None if cm.planar is None else cm.planar[1],
+    )
 
 
 def _check_reference(reference, t, nv, config) -> None:

@@ -269,3 +269,32 @@ def test_bad_batch_arguments_are_config_errors(paper):
         simulate_batch(robot, ref, limits, CONFIG, SMOOTH_CASES[:1], num_threads=0)
     with pytest.raises(ConfigError, match="case 0: z_offset has 2 entries, the robot nv=5"):
         simulate_batch(robot, ref, limits, CONFIG, [BatchCase(z_offset=(0.1, 0.1))])
+
+
+def test_per_lane_path_is_the_single_run_bit_for_bit(paper, monkeypatch):
+    """The per-lane path (for base kinds with no vectorised law) reproduces simulate exactly.
+
+    Forced on the paper robot: a chaotic saturated case, a disturbed noisy one, a variant and a
+    runaway lane all give simulate's very bits (or its very error).
+    """
+    import smc_mm.batch as batch_module
+
+    monkeypatch.setattr(batch_module, "_vectorised", lambda robot: False)
+    robot, ref, limits = paper
+    config = SimulationConfig(duration=0.4, max_speed=50.0, velocity_limit_factor=math.inf)
+    boom = BatchCase("smc", SmcGains(50.0, 10.0), disturbance=Disturbance(constant=2000.0))
+    cases = [
+        BatchCase("smc", SmcGains(100.0, 100.0, 0.05), z_offset=PAPER_OFFSET),
+        SMOOTH_CASES[4],
+        boom,
+        SMOOTH_CASES[3],
+    ]
+    batch = simulate_batch(robot, ref, limits, config, cases)
+    for case, res in zip(cases, batch):
+        try:
+            truth = single(robot, ref, limits, config, case)
+        except SimulationDivergedError as exc:
+            assert str(res) == str(exc)
+            continue
+        assert_bitwise(res, truth)
+    assert isinstance(batch[2], SimulationDivergedError)
