@@ -26,7 +26,6 @@ __all__ = [
     "check_number",
     "check_path",
     "check_real",
-    "check_reference_inputs",
     "check_str",
     "check_vector",
     "describe_value",
@@ -190,10 +189,10 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
     if x is None or isinstance(x, (str, bytes, dict)) or is_number(x):
         raise ArgumentTypeError(f"{name} must be a vector of {size}, got {describe_value(x)}")
     if isinstance(x, (list, tuple)):
-        bad = next((v for v in x if not is_number(v) and not isinstance(v, (list, tuple))), None)
-        if bad is not None:
+        bad = [v for v in x if not is_number(v) and not isinstance(v, (list, tuple))][:1]
+        if bad:
             raise ArgumentTypeError(
-                f"{name} must be a vector of {size}, got an entry {describe_value(bad)}"
+                f"{name} must be a vector of {size}, got an entry {describe_value(bad[0])}"
             )
     try:
         arr = np.asarray(x)
@@ -201,13 +200,12 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
         raise ConfigError(f"{name} must be a vector of {size}, got {describe_value(x)}") from None
     if arr.dtype.kind not in "iuf":
         if arr.dtype.kind == "O":
-            bad = next((v for v in arr.ravel() if not is_number(v)), None)
-            if bad is None and arr.size:
-                arr = arr.astype(float)
-            else:
+            bad = [v for v in arr.ravel() if not is_number(v)][:1]
+            if bad:
                 raise ArgumentTypeError(
-                    f"{name} must be a vector of {size}, got an entry {describe_value(bad)}"
+                    f"{name} must be a vector of {size}, got an entry {describe_value(bad[0])}"
                 )
+            arr = arr.astype(float)
         else:
             raise ArgumentTypeError(
                 f"{name} must be a vector of {size}, got {describe_value(x)} of dtype {arr.dtype}"
@@ -219,38 +217,3 @@ def check_vector(name: str, x, n: int | None = None, *, finite: bool = True, wha
         i = int(np.argmax(~np.isfinite(arr)))
         raise ConfigError(f"{name} must be finite, got {float(arr[i])!r} at index {i}")
     return arr
-
-
-def check_reference_inputs(robot, t, base_path, ee_path, ik, elbow) -> np.ndarray:
-    """Arguments of :func:`~smc_mm.reference.joint_reference`; returns the times as an array.
-
-    The times must be finite and never decrease (a reference is a function of time; a
-    repeated instant is allowed, it samples the same target twice).
-
-    Raises:
-        ArgumentTypeError: a robot that is not a RobotModel, a path without ``evaluate``, a
-            non-string ``ik`` or ``elbow``, non-numeric times.
-        ConfigError: times that are not finite or that decrease (names the first).
-    """
-    from .robot import RobotModel
-
-    check_instance("robot", robot, RobotModel)
-    for label, path in (("base_path", base_path), ("ee_path", ee_path)):
-        if (path is not None or label == "ee_path") and not callable(
-            getattr(path, "evaluate", None)
-        ):
-            raise ArgumentTypeError(
-                f"{label} must be a path with an evaluate(t) method (e.g. StraightLinePath, "
-                f"CirclePath){' or None' if label == 'base_path' else ''}, got "
-                f"{describe_value(path)}"
-            )
-    check_str("ik", ik)
-    check_str("elbow", elbow)
-    times = check_vector("t", np.atleast_1d(t) if is_number(t) else t, what="times [s]")
-    steps = np.diff(times)
-    if steps.size and not np.all(steps >= 0):
-        k = int(np.argmax(~(steps >= 0)))
-        raise ConfigError(
-            f"t must not decrease [s], got t[{k}] = {times[k]:g} then t[{k + 1}] = {times[k + 1]:g}"
-        )
-    return times
