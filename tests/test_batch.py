@@ -298,3 +298,30 @@ def test_per_lane_path_is_the_single_run_bit_for_bit(paper, monkeypatch):
             continue
         assert_bitwise(res, truth)
     assert isinstance(batch[2], SimulationDivergedError)
+
+
+def test_diff_drive_cases_run_batched_as_their_single_runs():
+    """A differential-drive robot runs batched (per-lane path): each case is simulate's, bitwise."""
+    from smc_mm.resources import packaged_urdf
+
+    robot = RobotModel(packaged_urdf("mm2link_diffdrive.urdf"), "diff_drive")
+    config = SimulationConfig(duration=0.3)
+    ref = joint_reference(robot, config.time_grid(), LINE, CIRCLE)
+    limits = ActuatorLimits.from_mapping(
+        robot.coordinate_names, dict(zip(robot.arm_joint_names, PAPER_ARM_LIMITS))
+    )
+    offset = np.zeros(robot.nv)
+    offset[robot.arm_v_index] = 0.1
+    cases = [
+        BatchCase("smc", SmcGains(50.0, 10.0, 0.05), z_offset=offset),
+        BatchCase("computed_torque", PDGains.critically_damped(20.0), z_offset=offset),
+        BatchCase(
+            "smc",
+            SmcGains(100.0, 100.0, 0.05),
+            plant=ModelVariant(payload_mass=0.5),
+            z_offset=offset,
+            disturbance=Disturbance(amplitude={"joint_1": 0.5}, frequency=2.0),
+        ),
+    ]
+    for case, res in zip(cases, simulate_batch(robot, ref, limits, config, cases)):
+        assert_bitwise(res, single(robot, ref, limits, config, case))
