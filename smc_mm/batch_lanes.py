@@ -19,6 +19,11 @@ case, so cases with different masses cannot share a call), ``pin.rnea`` / ``pin.
 alone in its group.  ABA always runs in Pinocchio's WORLD convention (the one its parallel ABA
 uses) so a case's floating-point operations do not depend on which group it lands in.  No
 reduction runs across cases, so a case's numbers do not depend on the batch around it.
+
+:class:`ScalarLanes` is the per-lane path for robots whose law or plant has no vectorised form
+here (a base kind other than planar or fixed, e.g. a differential drive): each lane calls its
+single-run controller and plant stepper, still in lockstep (same divergence handling, noise,
+disturbance and results; no speed-up, but exactly the single run's arithmetic).
 """
 
 from __future__ import annotations
@@ -28,11 +33,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .controllers import PDGains, SmcGains
-from .controllers._gains import per_coordinate
+from .controllers import SmcGains
 from .switching import vector_form
 
-__all__ = ["DynamicsGroup", "Lanes"]
+__all__ = ["DynamicsGroup", "Lanes", "ScalarLanes"]
 
 _WORLD = pin.Convention.WORLD
 
@@ -42,40 +46,43 @@ class DynamicsGroup:
     """Lanes that share one Pinocchio model, with what their batched calls need.
 
     Attributes:
-        rows: Lane indices (a slice when the group is every lane).
+        rows: Lane indices: ``slice(None)`` for every lane, an index array for several, an
+            int for a lane alone in its group.
         model: The Pinocchio model.
-        pool: A ``pin.ModelPool`` of ``threads`` copies (``None`` for a group of one lane).
+        pool: A ``pin.ModelPool`` of ``threads`` copies (``None`` for a lane alone).
         data: Data for the single-lane calls.
         threads: Threads of the parallel calls.
     """
 
-    rows: slice | np.ndarray
+    rows: slice | np.ndarray | int
     model: object
     pool: object
     data: object
     threads: int
 
     def rnea(self, Q, V, A, out) -> None:
-        """Out[rows] = RNEA(Q, V, A)[rows] (Q, V, A already restricted to the group)."""
+        """Out[rows] = RNEA(Q, V, A)[rows]."""
+        r = self.rows
         if self.pool is None:
-            out[self.rows] = pin.rnea(self.model, self.data, Q[0], V[0], A[0])
-        elif isinstance(self.rows, slice):
+            out[r] = pin.rnea(self.model, self.data, Q[r], V[r], A[r])
+        elif isinstance(r, slice):
             pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
         else:
-            res = np.empty(A.shape)
-            pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, res.T)
-            out[self.rows] = res
+            res = np.empty((len(r), A.shape[1]))
+            pin.rneaInParallel(self.threads, self.pool, Q[r].T, V[r].T, A[r].T, res.T)
+            out[r] = res
 
     def aba(self, Q, V, T, out) -> None:
         """Out[rows] = ABA(Q, V, T)[rows] in the WORLD convention."""
+        r = self.rows
         if self.pool is None:
-            out[self.rows] = pin.aba(self.model, self.data, Q[0], V[0], T[0], _WORLD)
-        elif isinstance(self.rows, slice):
+            out[r] = pin.aba(self.model, self.data, Q[r], V[r], T[r], _WORLD)
+        elif isinstance(r, slice):
             pin.abaInParallel(self.threads, self.pool, Q.T, V.T, T.T, out.T)
         else:
-            res = np.empty(T.shape)
-            pin.abaInParallel(self.threads, self.pool, Q.T, V.T, T.T, res.T)
-            out[self.rows] = res
+            res = np.empty((len(r), T.shape[1]))
+            pin.abaInParallel(self.threads, self.pool, Q[r].T, V[r].T, T[r].T, res.T)
+            out[r] = res
 
 
 def _groups(keys: list, models: dict, threads: int) -> list[DynamicsGroup]:
@@ -86,8 +93,12 @@ def _groups(keys: list, models: dict, threads: int) -> list[DynamicsGroup]:
     out = []
     for key, lanes in order.items():
         model = models[key]
-        rows = slice(None) if len(lanes) == len(keys) else np.asarray(lanes, dtype=np.intp)
-        pool = pin.ModelPool(model, threads) if len(lanes) > 1 else None
+        if len(lanes) == 1:
+            rows, pool = lanes[0], None
+        else:
+            all_lanes = len(lanes) == len(keys)
+            rows = slice(None) if all_lanes else np.asarray(lanes, dtype=np.intp)
+            pool = pin.ModelPool(model, threads)
         out.append(DynamicsGroup(rows, model, pool, model.createData(), threads))
     return out
 
@@ -97,6 +108,8 @@ class Lanes:
 
     Args:
         cases: The :class:`~smc_mm.batch.BatchCase` of each lane.
+        controllers: The single-run controller of each lane (its gains, resolved per
+            coordinate, are the ones the lanes use).
         coords: The robot's :class:`~smc_mm.robot.CoordinateMap`.
         plants: Pinocchio plant model by ``ModelVariant``.
         nominals: Pinocchio nominal model by ``ModelVariant``.
@@ -104,9 +117,8 @@ class Lanes:
         threads: Threads of Pinocchio's parallel calls.
     """
 
-    def __init__(self, cases, coords, plants, nominals, actuators, threads: int) -> None:
+    def __init__(self, cases, controllers, coords, plants, nominals, actuators, threads) -> None:
         self.n = len(cases)
-        nv = coords.nv
         self.coords = coords
         self.actuators = actuators
         self.plant_groups = _groups([c.plant for c in cases], plants, threads)
@@ -120,19 +132,17 @@ class Lanes:
         for key in dict.fromkeys(keys):
             lanes = [i for i, k in enumerate(keys) if k == key]
             rows = slice(None) if len(lanes) == self.n else np.asarray(lanes, dtype=np.intp)
-            gains = [cases[i].gains for i in lanes]
+            ctrls = [controllers[i] for i in lanes]
             if key[0] == "smc":
+                # phi(x) = b f(a x) with a folded into 1/Phi and b into k, as the controller does.
                 f, a, b = vector_form(key[1])
-                lam = np.array([per_coordinate(g.lam, nv, "lambda", positive=True) for g in gains])
-                k = np.array([per_coordinate(g.k, nv, "k", positive=True) for g in gains])
-                bnd = np.array(
-                    [per_coordinate(g.boundary, nv, "boundary", positive=True) for g in gains]
-                )
-                self.laws.append((rows, "smc", (f, lam, b * k, a * (1.0 / bnd))))
+                lam = np.array([c.lam for c in ctrls])
+                k = b * np.array([c.k for c in ctrls])
+                ib = a * (1.0 / np.array([c.boundary for c in ctrls]))
+                self.laws.append((rows, "smc", (f, lam, k, ib)))
             else:
-                assert all(isinstance(g, PDGains) for g in gains)
-                kp = np.array([per_coordinate(g.kp, nv, "kp", positive=True) for g in gains])
-                kd = np.array([per_coordinate(g.kd, nv, "kd", positive=True) for g in gains])
+                kp = np.array([c.kp for c in ctrls])
+                kd = np.array([c.kd for c in ctrls])
                 self.laws.append((rows, "pd", (kp, kd)))
 
     def command(self, Q, V, z_ref, zd_ref, zdd_ref) -> np.ndarray:
@@ -178,8 +188,40 @@ class Lanes:
     @staticmethod
     def _each(groups, name, Q, V, X, out) -> None:
         for g in groups:
-            if isinstance(g.rows, slice):
-                getattr(g, name)(Q, V, X, out)
-            else:
-                r = g.rows
-                getattr(g, name)(Q[r], V[r], X[r], out)
+            getattr(g, name)(Q, V, X, out)
+
+
+class ScalarLanes:
+    """Lanes stepped one by one with the single-run controller and plant stepper.
+
+    Args:
+        controllers: The single-run controller of each lane.
+        steppers: The plant stepper of each lane
+            (:func:`smc_mm.simulator.plant_stepper` of its plant).
+    """
+
+    def __init__(self, controllers, steppers) -> None:
+        self.n = len(controllers)
+        self.controllers = list(controllers)
+        self.steppers = list(steppers)
+
+    def command(self, Q, V, z_ref, zd_ref, zdd_ref) -> np.ndarray:
+        """Commanded torque (N, nv): each lane's controller at its measured state."""
+        rows = z_ref.tolist(), zd_ref.tolist(), zdd_ref.tolist()
+        tau = np.empty(V.shape)
+        for i, ctrl in enumerate(self.controllers):
+            tau[i] = ctrl.compute(Q[i], V[i], *rows)
+        return tau
+
+    def acceleration(self, Q, V, tau, disturbance) -> np.ndarray:
+        """Plant acceleration (N, nv): each lane's stepper, plus its disturbance."""
+        d = None
+        if disturbance is not None:
+            rows, values = disturbance
+            d = [None] * self.n
+            for j, i in enumerate(range(self.n)[rows] if isinstance(rows, slice) else rows):
+                d[i] = values[j]
+        a = np.empty(V.shape)
+        for i, stepper in enumerate(self.steppers):
+            a[i] = stepper.acceleration(Q[i], V[i], tau[i], None if d is None else d[i])
+        return a
