@@ -115,3 +115,37 @@ def test_scenario_carries_its_sweep(tmp_path):
     s = load_scenario(write(tmp_path, paper_body() + TINY_SWEEP))
     assert s.sweep is not None and s.sweep.n_cases == 12
     assert load_scenario(write(tmp_path, paper_body(), "plain")).sweep is None
+
+
+def test_batch_case_applies_every_kind_of_parameter(tmp_path):
+    """Gains, variants, offsets (added to the file's), disturbance and noise reach the BatchCase."""
+    from smc_mm.sweep.cases import SweepCase, batch_case
+
+    text = paper_body() + "\n[disturbance]\nconstant = 0.5\n\n[sweep]\nk = [1.0]\n"
+    scenario = load_scenario(write(tmp_path, text))
+    names = ["base_x", "base_y", "base_yaw", "joint_1", "joint_2"]
+    params = {
+        "lambda": 30.0,
+        "switching": "tanh",
+        "plant.mass_scale": 1.2,
+        "nominal.payload_mass": 0.3,
+        "plant.joint_mass_scale.joint_2": 0.9,
+        "initial.offset.joint_1": 0.05,
+        "disturbance.constant.joint_2": 2.0,
+        "disturbance.seed": 4.0,
+        "noise.v_std": 1e-3,
+    }
+    b = batch_case(scenario, SweepCase(3, params), names)
+    assert b.gains.lam == 30.0 and b.gains.switching == "tanh" and b.gains.k == 10.0
+    assert b.plant.mass_scale == 1.2 and b.plant.joint_mass_scale == {"joint_2": 0.9}
+    assert b.nominal.payload_mass == 0.3 and b.nominal.mass_scale == 1.0
+    assert b.z_offset == (0.0, 0.0, 0.0, 0.1 + 0.05, 0.1)
+    assert b.disturbance.constant == {
+        "base_x": 0.5,
+        "base_y": 0.5,
+        "base_yaw": 0.5,
+        "joint_1": 0.5,
+        "joint_2": 2.0,
+    }
+    assert b.disturbance.seed == 4 and isinstance(b.disturbance.seed, int)
+    assert b.noise.v_std == 1e-3 and b.label == "c3"
