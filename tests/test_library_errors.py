@@ -361,3 +361,30 @@ def test_runaway_with_unlimited_max_speed_names_the_overflow():
     msg = str(info.value)
     assert "inf exceeds inf" not in msg and "|v| = 1.41e+200" in msg and "overflows" in msg
     assert "t = 0.0010 s" in msg
+
+
+def test_continuous_joint_cos_sin_must_be_unit(tmp_path):
+    """A continuous joint's (cos, sin) of norm 2 in q0 is refused up front, naming the entries."""
+    from bad_files import joint, urdf
+
+    path = tmp_path / "continuous.urdf"
+    path.write_text(
+        urdf(joints={"joint_2": joint("joint_2", "link_1", "link_2", "continuous")}),
+        encoding="utf-8",
+    )
+    robot = RobotModel(path, base="fixed")
+    assert robot.nq == 3 and robot.nv == 2  # joint_2 takes (cos, sin) at q[1], q[2]
+    config = SimulationConfig(duration=0.01)
+    ref = joint_reference(
+        robot,
+        config.time_grid(),
+        None,
+        CirclePath((0.6, 0.3, 0.0), 0.1, 5.0, moves_with_base=False),
+    )
+    ctrl = SlidingModeController(robot, SmcGains())
+    q0, v0 = initial_state(robot, ref)
+    assert simulate(robot, ctrl, ref, config=config, q0=q0, v0=v0).q.shape == (11, 3)
+    bad = q0.copy()
+    bad[1:3] = (0.0, 2.0)
+    with pytest.raises(ConfigError, match=r"q0\[1\], q0\[2\] = \(0, 2\) .* norm 2"):
+        simulate(robot, ctrl, ref, config=config, q0=bad, v0=v0)
