@@ -190,3 +190,16 @@ def test_memory_estimate_bounds_the_measured_peak(tmp_path):
     plant = prepared.plant
     estimate = scenario.simulation.memory_estimate(plant.nq, plant.nv)
     assert peak < estimate < 2.0 * peak, (peak, estimate)
+
+
+def test_a_key_may_allow_infinity_but_never_nan():
+    """Table.get(allow_inf=True) passes +-inf (e.g. an unlimited bound) and still refuses NaN."""
+    from smc_mm.scenario.table import Table
+
+    tab = Table({"a": math.inf, "b": [1.0, -math.inf], "c": math.nan}, "sec", "f.toml")
+    assert tab.get("a", float, allow_inf=True) == math.inf
+    assert tab.floats("b", 2, allow_inf=True) == (1.0, -math.inf)
+    with pytest.raises(ConfigError, match=r"sec\.c must be a number, not NaN, got nan"):
+        tab.get("c", float, allow_inf=True)
+    with pytest.raises(ConfigError, match=r"sec\.a must be a finite number, got inf"):
+        tab.get("a", float)
