@@ -17,7 +17,9 @@ Layers, each importing only those below it:
    lockstep engine :mod:`~smc_mm.batch` (its vectorised lanes in :mod:`~smc_mm.batch_lanes`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
    :mod:`~smc_mm.runner`, :mod:`~smc_mm.output_dir` (transactional output folders),
-   :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`;
+   :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`, :mod:`~smc_mm.sweep` (sweeps: case lists, the
+   chunked resumable store, executors, ``smc-mm payload``; like ``report`` it draws its
+   figures through :mod:`~smc_mm.plotting`, imported when they are written);
 5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat),
    :mod:`~smc_mm.cli`.
 """

@@ -315,3 +315,46 @@ def test_random_draws_without_seed_run_and_record_their_seed(tmp_path, cli):
 
     ks = [c.params["k"] for c in sweep_cases(scen.sweep, s["seed"])]
     assert table(tmp_path / "out")["k"].tolist() == ks
+
+
+def _worker_pids(parent: int) -> list[int]:
+    """Spawned multiprocessing workers among the children of ``parent`` (from /proc)."""
+    pids = []
+    for task in Path(f"/proc/{parent}/task").iterdir():
+        kids = (task / "children").read_text().split()
+        for pid in map(int, kids):
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                continue
+            if b"spawn_main" in cmd and b"resource_tracker" not in cmd:
+                pids.append(pid)
+    return pids
+
+
+def test_lost_local_worker_is_one_line_and_the_rerun_finishes(longer):
+    """A --workers process killed mid-sweep: one error line; the same command then completes."""
+    out = longer["root"] / "lost_worker"
+    chunks = out.parent / f".{out.name}.sweep-partial" / "chunks"
+    proc = subprocess.Popen(
+        [_exe(), "sweep", str(longer["path"]), "--out", str(out), "--no-figures", "--workers", "2"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and proc.poll() is None:
+        if chunks.is_dir() and any(chunks.glob("chunk_*.json")) and _worker_pids(proc.pid):
+            break
+        time.sleep(0.005)
+    victims = _worker_pids(proc.pid)
+    if proc.poll() is None and victims:
+        os.kill(victims[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=90)
+    assert victims and proc.returncode == 1, err  # the kill landed before the last chunk
+    assert err.strip().splitlines()[-1] == (
+        "error: a local worker process died; run the same command again to finish the sweep"
+    )
+    assert not out.exists()
+    proc = _sweep_proc(longer["path"], out)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    pd.testing.assert_frame_equal(table(out), longer["reference"])

@@ -40,6 +40,7 @@ def plot_heatmaps(df, x_axis, y_axis, fig=None):
         fig: Figure to draw into (default: a new one).
     """
     from matplotlib.colors import LogNorm
+    from matplotlib.ticker import FormatStrFormatter, NullFormatter
 
     fig, axes = new_figure(fig, 1, 3, figsize=(15.0, 4.5))
     d = derived_metrics(df)
@@ -70,8 +71,13 @@ def plot_heatmaps(df, x_axis, y_axis, fig=None):
                 xytext=(4, 4),
                 textcoords="offset points",
             )
-        ax.set_xscale("log" if xlog else "linear")
-        ax.set_yscale("log" if ylog else "linear")
+        for axis, log, values in ((ax.xaxis, xlog, xs), (ax.yaxis, ylog, ys)):
+            if log:  # plain numbers at the grid values, no crowded minor labels
+                (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+                axis.set_minor_formatter(NullFormatter())
+                shown = values if len(values) <= 8 else values[:: -(-len(values) // 8)]
+                axis.set_ticks(shown)
+                axis.set_major_formatter(FormatStrFormatter("%.3g"))
         ax.set_xlabel(x_axis.name)
         ax.set_ylabel(y_axis.name)
         ax.set_title(title)

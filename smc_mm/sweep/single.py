@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from ..scenario import CaseSpec, ControllerSpec, Scenario
-from .cases import case_index
+from .cases import batch_case, case_index
 from .engine import SweepContext, run_full
 from .run import check_sweep
 
@@ -49,8 +49,6 @@ def run_single_case(
     if isinstance(outcome, Exception):
         raise outcome
     bc = outcome.metadata.get("case", {})
-    from .cases import batch_case
-
     b = batch_case(scenario, sc, ctx.coordinates)
     params = ", ".join(
         f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sc.params.items()
@@ -63,5 +61,6 @@ def run_single_case(
         [(CaseSpec(label, ControllerSpec(b.law, b.gains)), outcome)],
         figures=figures,
         replay=replay,
+        command="sweep --case",
     )
     return rec
