@@ -25,9 +25,19 @@ def check_derivatives(evaluate, t: np.ndarray, atol: float = 1e-8) -> None:
 
 
 def test_exports_sorted():
-    """The package exports the three path types with a sorted __all__."""
+    """The package exports the path types and their sample with a sorted __all__."""
     assert trajectories.__all__ == sorted(trajectories.__all__)
-    assert set(trajectories.__all__) == {"CirclePath", "PathSample", "StraightLinePath"}
+    assert set(trajectories.__all__) == {
+        "ArcPath",
+        "CirclePath",
+        "EndEffectorPath",
+        "FigureEightPath",
+        "LineSegmentPath",
+        "PathSample",
+        "SplinePath",
+        "StraightLinePath",
+        "WaypointPath",
+    }
 
 
 def test_line_without_ramp_is_uniform_motion():

@@ -14,7 +14,24 @@ import numpy as np
 from ..errors import ConfigError
 from .sample import PathSample, as_times, finite_number
 
-__all__ = ["StraightLinePath"]
+__all__ = ["StraightLinePath", "ramped_distance"]
+
+
+def ramped_distance(t, speed: float, ramp_time: float):
+    """Distance s [m], speed [m/s] and its rate [m/s^2] at times t [s] of a ramped start.
+
+    See :class:`StraightLinePath` for the formulas (quintic smoothstep speed ramp of duration
+    ``ramp_time``, then the cruise ``speed``; no ramp when ``ramp_time`` is 0).
+    """
+    t = as_times(t)
+    V, T = speed, ramp_time
+    if T == 0.0:
+        return V * t, np.full_like(t, V), np.zeros_like(t)
+    u = np.clip(t / T, 0.0, 1.0)
+    s = np.where(t >= T, V * (t - 0.5 * T), V * T * u**4 * (2.5 - 3.0 * u + u * u))
+    sd = V * u**3 * (10.0 - 15.0 * u + 6.0 * u * u)
+    sdd = (V / T) * 30.0 * u * u * (1.0 - u) ** 2
+    return s, sd, sdd
 
 
 @dataclass(frozen=True)
@@ -74,15 +91,7 @@ class StraightLinePath:
 
     def distance(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Travelled distance s [m], speed [m/s] and its rate [m/s^2] at times t [s]."""
-        t = as_times(t)
-        V, T = self.speed, self.ramp_time
-        if T == 0.0:
-            return V * t, np.full_like(t, V), np.zeros_like(t)
-        u = np.clip(t / T, 0.0, 1.0)
-        s = np.where(t >= T, V * (t - 0.5 * T), V * T * u**4 * (2.5 - 3.0 * u + u * u))
-        sd = V * u**3 * (10.0 - 15.0 * u + 6.0 * u * u)
-        sdd = (V / T) * 30.0 * u * u * (1.0 - u) ** 2
-        return s, sd, sdd
+        return ramped_distance(t, self.speed, self.ramp_time)
 
     def evaluate(self, t) -> PathSample:
         """Evaluate the base pose (x, y, yaw) [m, m, rad], (N, 3), with derivatives at t [s]."""

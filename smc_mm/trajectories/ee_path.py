@@ -3,22 +3,18 @@ r"""End-effector paths: where the end effector should be, in the world or riding
 An end-effector path has ``evaluate(t, base) -> PathSample`` with world positions (N, 3) and
 closed-form derivatives.  A path that moves with the base is written in the BASE frame and
 composed with the base pose :math:`(x, y, \psi)` from a base path (see
-:meth:`CirclePath.evaluate`).
+:func:`compose_with_base`).  Every end-effector path derives from :class:`EndEffectorPath`:
+it writes ``local(t)`` (in its own frame) and inherits ``evaluate(t, base)``.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..errors import ConfigError
-from .sample import PathSample, as_times, finite_number
+from .sample import PathSample
 
-__all__ = ["CirclePath", "compose_with_base"]
-
-_PLANES = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+__all__ = ["EndEffectorPath", "compose_with_base"]
 
 
 def _rot_z(c: np.ndarray, s: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -84,93 +80,19 @@ def compose_with_base(local: PathSample, base: PathSample) -> PathSample:
     return PathSample(p, v, a)
 
 
-@dataclass(frozen=True)
-class CirclePath:
-    r"""End-effector circle, closed form.
+class EndEffectorPath:
+    """Base of the end-effector paths: ``local(t)`` in the path's frame, ``evaluate`` in the world.
 
-    For the plane ``"ab"`` with unit axes :math:`e_a, e_b` of its frame, angular rate
-    :math:`\omega = 2\pi / \text{period}` and :math:`\theta(t) = \varphi_0 + \sigma\omega t`
-    (:math:`\sigma` = ``direction``):
-
-    .. math::
-        c(t) = c_0 + r(\cos\theta\, e_a + \sin\theta\, e_b),\quad
-        \dot c = \sigma\omega r(-\sin\theta\, e_a + \cos\theta\, e_b),\quad
-        \ddot c = -\omega^2 (c - c_0).
-
-    ``direction = +1`` turns from the first axis toward the second, i.e. counter-clockwise
-    about :math:`e_a \times e_b` (+z for ``"xy"``, -y for ``"xz"``, +x for ``"yz"``).
-
-    Attributes:
-        center: Centre :math:`c_0` [m]; in the BASE frame if ``moves_with_base`` else world.
-        radius: Radius r [m] (> 0).
-        period: Time of one turn [s] (> 0).
-        plane: ``"xy"``, ``"xz"`` or ``"yz"``: the plane of the circle (axes of its frame).
-        phase: Angle :math:`\varphi_0` [rad] at t = 0, measured from the first axis.
-        direction: +1 counter-clockwise, -1 clockwise (see above).
-        moves_with_base: The circle rides on the base (``center`` in the base frame).
-
-    Raises:
-        ConfigError: a non-finite value, ``radius <= 0``, ``period <= 0``, unknown plane,
-            direction other than +1 / -1.
-
+    Subclasses are frozen dataclasses with a ``moves_with_base`` field and a ``local(t)``
+    method returning a :class:`PathSample` of shape (N, 3) in the BASE frame when
+    ``moves_with_base`` is true, else in the world.
     """
 
-    center: tuple[float, float, float]
-    radius: float
-    period: float
-    plane: str = "xy"
-    phase: float = 0.0
-    direction: int = 1
-    moves_with_base: bool = True
+    moves_with_base: bool
 
-    def __post_init__(self) -> None:
-        try:
-            center = tuple(self.center)
-        except TypeError:
-            center = (self.center,)
-        if len(center) != 3:
-            raise ConfigError(f"center must be (x, y, z) [m], got {self.center!r}")
-        center = tuple(finite_number("center", c, "m") for c in center)
-        radius = finite_number("radius", self.radius, "m")
-        period = finite_number("period", self.period, "s")
-        phase = finite_number("phase", self.phase, "rad")
-        if radius <= 0:
-            raise ConfigError(f"radius must be > 0 m, got {self.radius!r}")
-        if period <= 0:
-            raise ConfigError(f"period must be > 0 s, got {self.period!r}")
-        if self.plane not in _PLANES:
-            raise ConfigError(f"unknown plane {self.plane!r}; valid planes: xy, xz, yz")
-        if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ConfigError(f"direction must be +1 or -1, got {self.direction!r}")
-        object.__setattr__(self, "center", center)
-        object.__setattr__(self, "radius", radius)
-        object.__setattr__(self, "period", period)
-        object.__setattr__(self, "phase", phase)
-        object.__setattr__(self, "direction", int(self.direction))
-        object.__setattr__(self, "moves_with_base", bool(self.moves_with_base))
-
-    @property
-    def angular_rate(self) -> float:
-        r"""Signed angular rate :math:`\sigma\omega` [rad/s]."""
-        return self.direction * 2.0 * math.pi / self.period
-
-    def local(self, t) -> PathSample:
-        """Evaluate the circle in its own frame (base or world), (N, 3) [m], at times t [s]."""
-        t = as_times(t)
-        w = self.angular_rate
-        th = self.phase + w * t
-        ia, ib = _PLANES[self.plane]
-        ca, sa = self.radius * np.cos(th), self.radius * np.sin(th)
-        p = np.tile(np.asarray(self.center), (t.size, 1))
-        v = np.zeros_like(p)
-        a = np.zeros_like(p)
-        p[:, ia] += ca
-        p[:, ib] += sa
-        v[:, ia] = -w * sa
-        v[:, ib] = w * ca
-        a[:, ia] = -w * w * ca
-        a[:, ib] = -w * w * sa
-        return PathSample(p, v, a)
+    def local(self, t) -> PathSample:  # pragma: no cover - abstract
+        """The path in its own frame (base or world) [m, m/s, m/s^2], (N, 3), at times t [s]."""
+        raise NotImplementedError
 
     def evaluate(self, t, base: PathSample | None = None) -> PathSample:
         """World target (N, 3) [m, m/s, m/s^2] at times t [s].
@@ -188,21 +110,9 @@ class CirclePath:
         if not self.moves_with_base:
             return local
         if base is None:
+            name = type(self).__name__
             raise ConfigError(
-                "this circle moves with the base (moves_with_base=True) but no base sample "
+                f"this {name} moves with the base (moves_with_base=True) but no base sample "
                 "was given; pass the base path's evaluate(t) or set moves_with_base=False"
             )
         return compose_with_base(local, base)
-
-    def describe(self) -> dict:
-        """Plain data of this path (``kind`` = ``"circle"``)."""
-        return {
-            "kind": "circle",
-            "center": list(self.center),
-            "radius": self.radius,
-            "period": self.period,
-            "plane": self.plane,
-            "phase": self.phase,
-            "direction": self.direction,
-            "moves_with_base": self.moves_with_base,
-        }

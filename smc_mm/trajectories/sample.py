@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["PathSample", "as_times", "finite_number"]
+__all__ = ["PathSample", "as_times", "finite_number", "finite_vector", "increasing_times"]
 
 
 class PathSample(NamedTuple):
@@ -58,3 +58,28 @@ def finite_number(name: str, value, unit: str) -> float:
     if not math.isfinite(x):
         raise ConfigError(f"{name} must be finite [{unit}], got {value!r}")
     return x
+
+
+def finite_vector(name: str, value, n: int, unit: str, what: str) -> tuple[float, ...]:
+    """``value`` as ``n`` finite floats, else ConfigError (``what``: e.g. ``"(x, y, z)"``)."""
+    try:
+        vals = tuple(value)
+    except TypeError:
+        vals = (value,)
+    if len(vals) != n:
+        raise ConfigError(f"{name} must be {what} [{unit}], got {value!r}")
+    return tuple(finite_number(name, x, unit) for x in vals)
+
+
+def increasing_times(name: str, t) -> np.ndarray:
+    """Finite, strictly increasing 1-D times [s], else ConfigError naming the first bad pair."""
+    arr = as_times(t)
+    steps = np.diff(arr)
+    bad = np.flatnonzero(steps <= 0.0)
+    if bad.size:
+        k = int(bad[0])
+        raise ConfigError(
+            f"{name} must be strictly increasing [s]; {name}[{k}] = {arr[k]!r} is followed by "
+            f"{name}[{k + 1}] = {arr[k + 1]!r}"
+        )
+    return arr
