@@ -26,9 +26,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ConfigError, UnreachableError
-from .ik import ELBOWS, PinocchioIK, TwoLinkIK
+from .ik import ELBOWS, ConstrainedIK, IKOptions, TwoLinkIK
 from .ik.two_link import where
-from .trajectories.sample import PathSample, as_times
+from .trajectories.sample import PathSample, increasing_times
 
 __all__ = [
     "IK_CHOICES",
@@ -126,7 +126,7 @@ class JointReference:
     """Desired trajectory of every tracked coordinate, and the targets it came from.
 
     Attributes:
-        t: Times [s], (N,).
+        t: Times [s], (N,), finite and never decreasing.
         z: Tracked coordinates [m or rad], (N, nv) (base x, y, yaw first for a planar base).
         zd: Their rates [m/s or rad/s], (N, nv).
         zdd: Their accelerations [m/s^2 or rad/s^2], (N, nv).
@@ -246,28 +246,40 @@ def _analytic(robot, geom, t, ee, base, elbow) -> PathSample:
 
 
 def joint_reference(
-    robot, t, base_path, ee_path, ik: str = "auto", elbow: str = "up"
+    robot,
+    t,
+    base_path,
+    ee_path,
+    ik: str = "auto",
+    elbow: str = "up",
+    options: IKOptions | None = None,
 ) -> JointReference:
     """Compute the reference of every tracked coordinate along a base path and an ee path.
 
     Args:
         robot: A :class:`smc_mm.robot.RobotModel` (planar or fixed base).
-        t: Times [s], (N,).
+        t: Times [s], (N,), finite and never decreasing.
         base_path: Object with ``evaluate(t) -> PathSample`` of (x, y, yaw), e.g.
             :class:`~smc_mm.trajectories.StraightLinePath`; must be None for a fixed base.
         ee_path: Object with ``evaluate(t, base) -> PathSample`` of the world target, e.g.
             :class:`~smc_mm.trajectories.CirclePath`.
-        ik: ``"auto"`` (analytic when the arm is a planar 2R about z with the ee on link 2,
-            else Pinocchio), ``"analytic"`` or ``"pinocchio"``.
+        ik: ``"auto"`` (analytic when the arm is a planar 2R about z with the ee on link 2
+            and no orientation is asked for, else Pinocchio), ``"analytic"`` or
+            ``"pinocchio"`` (:class:`~smc_mm.ik.ConstrainedIK`: URDF limits with a margin,
+            posture and limit avoidance, optional orientation, exact derivatives).
         elbow: ``"up"`` or ``"down"`` (see :class:`~smc_mm.ik.TwoLinkIK`); for the Pinocchio
-            solver it sets the initial guess, +0.5 or -0.5 rad on every arm joint.
+            solver it sets the rest posture and first guess of joints no posture places,
+            +0.5 or -0.5 rad.
+        options: Settings of the Pinocchio solver (:class:`~smc_mm.ik.IKOptions`; default
+            margin 0.05, position only).
 
     Returns:
         The :class:`JointReference`.
 
     Raises:
-        ConfigError: bad ``ik`` or ``elbow``, ``ik="analytic"`` on an arm it does not fit,
-            a base path given for a fixed base (or missing for a planar one), bad shapes.
+        ConfigError: bad ``ik`` or ``elbow``, ``ik="analytic"`` on an arm it does not fit (or
+            with an orientation), a base path given for a fixed base (or missing for a planar
+            one), bad shapes, times that decrease or are not finite.
         UnreachableError: the target leaves the workspace or hits a singularity (names the
             time and the distance).
 
@@ -276,19 +288,23 @@ def joint_reference(
         raise ConfigError(f"unknown ik {ik!r}; valid: {', '.join(IK_CHOICES)}")
     if elbow not in ELBOWS:
         raise ConfigError(f"unknown elbow {elbow!r}; valid: {', '.join(ELBOWS)}")
-    t = as_times(t)
+    t = increasing_times("t", t, strict=False)
+    options = options if options is not None else IKOptions()
     n = t.size
     base = _base_sample(robot, t, base_path)
     ee = _sample("end-effector", ee_path.evaluate(t, base), n)
+    oriented = options.orientation != "none"
     geom = two_link_geometry(robot) if ik != "pinocchio" else None
+    if ik == "analytic" and oriented:
+        raise ConfigError("ik='analytic' solves positions only; use 'pinocchio' for an orientation")
     if ik == "analytic" and isinstance(geom, str):
         raise ConfigError(f"ik='analytic' does not fit this robot: {geom}; use 'pinocchio'")
-    if geom is not None and not isinstance(geom, str):
+    if geom is not None and not isinstance(geom, str) and not oriented:
         arm, solver = _analytic(robot, geom, t, ee, base, elbow), "analytic"
     else:
         init = np.full(robot.arm_v_index.size, 0.5 if elbow == "up" else -0.5)
-        pik = PinocchioIK(robot, q_arm_init=init)
-        arm = pik.solve(ee, base if robot.base.nv else None, t)
+        cik = ConstrainedIK(robot, options, q_arm_init=init)
+        arm = cik.solve(ee, base if robot.base.nv else None, t)
         solver = "pinocchio"
     nb = robot.base.nv
     parts = [np.hstack([b[:, :nb], a]) for b, a in zip(base, arm)]

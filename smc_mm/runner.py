@@ -49,7 +49,13 @@ def prepare(scenario: Scenario) -> Prepared:
     nominal = plant.with_variant(scenario.nominal)
     t = scenario.simulation.time_grid()
     reference = joint_reference(
-        plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow
+        plant,
+        t,
+        scenario.base_path,
+        scenario.ee_path,
+        ik=scenario.ik,
+        elbow=scenario.elbow,
+        options=scenario.ik_options,
     )
     actuators = ActuatorLimits.from_mapping(plant.coordinate_names, dict(scenario.actuators))
     names = plant.coordinate_names

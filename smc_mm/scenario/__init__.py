@@ -1,7 +1,7 @@
 """Scenario files: one TOML file describes a run; one reader module per section.
 
 - :mod:`.table`: strict key-by-key reading (unknown keys are errors naming their path);
-- :mod:`.robot`: ``[robot]``, ``[ik]``;  :mod:`.paths`: ``[base_path]``, ``[ee_path]``;
+- :mod:`.robot`: ``[robot]``;  :mod:`.ik`: ``[ik]``;  :mod:`.paths`: ``[base_path]``, ``[ee_path]``;
 - :mod:`.controller`: ``[controller]``, ``[[cases]]``;
 - :mod:`.plant`: ``[actuators]``, ``[plant]``, ``[nominal]``, ``[initial]``;
 - :mod:`.simulation`: ``[simulation]``, ``[metrics]``;
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from .controller import LAWS, CaseSpec, ControllerSpec
 from .core import Scenario, load_scenario, scenario_from_dict
-from .robot import IK_METHODS
+from .ik import IK_METHODS
 
 __all__ = [
     "IK_METHODS",

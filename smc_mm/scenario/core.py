@@ -7,7 +7,7 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 (the paper's four cases are such a list).  Unknown keys are errors naming the key's path.
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
-Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
+Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.ik`, :mod:`.paths`,
 :mod:`.controller`, :mod:`.plant`, :mod:`.simulation`), all built on :class:`.table.Table`.
 """
 
@@ -22,13 +22,15 @@ from typing import Any
 
 from ..actuators import TorqueSpeedLimit
 from ..errors import ScenarioFileError
+from ..ik import IKOptions
 from ..robot import ModelVariant
 from ..simulator import SimulationConfig
-from ..trajectories import CirclePath, StraightLinePath
+from ..trajectories import EndEffectorPath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
+from .ik import read_ik
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
-from .robot import read_ik, read_robot
+from .robot import read_robot
 from .simulation import read_metrics, read_simulation
 from .table import Table, jsonable
 
@@ -49,8 +51,8 @@ class Scenario:
     urdf: Path
     base: str
     ee_frame: str
-    base_path: StraightLinePath | None
-    ee_path: CirclePath
+    base_path: Any  # StraightLinePath | ArcPath | WaypointPath | None (scenario.paths)
+    ee_path: EndEffectorPath
     ik: str
     elbow: str
     controller: ControllerSpec
@@ -63,6 +65,7 @@ class Scenario:
     transient: float
     cases: tuple[CaseSpec, ...] = ()
     source: str = "<dict>"
+    ik_options: IKOptions = field(default_factory=IKOptions)
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     def describe(self) -> dict:
@@ -94,7 +97,7 @@ def scenario_from_dict(
     urdf, base, ee_frame = read_robot(top.sub("robot"), base_dir)
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
-    ik, elbow = read_ik(top.sub("ik"))
+    ik, elbow, ik_options = read_ik(top.sub("ik"))
     ct = top.sub("controller")
     controller = read_controller(ct, None)
     ct.finish()
@@ -126,6 +129,7 @@ def scenario_from_dict(
         transient=transient,
         cases=cases,
         source=source,
+        ik_options=ik_options,
         raw=data,
     )
 

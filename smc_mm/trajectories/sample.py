@@ -71,15 +71,21 @@ def finite_vector(name: str, value, n: int, unit: str, what: str) -> tuple[float
     return tuple(finite_number(name, x, unit) for x in vals)
 
 
-def increasing_times(name: str, t) -> np.ndarray:
-    """Finite, strictly increasing 1-D times [s], else ConfigError naming the first bad pair."""
+def increasing_times(name: str, t, strict: bool = True) -> np.ndarray:
+    """Finite 1-D times [s], increasing (strictly, or never decreasing when not ``strict``).
+
+    Raises:
+        ConfigError: non-finite or not increasing (names the first bad pair).
+
+    """
     arr = as_times(t)
     steps = np.diff(arr)
-    bad = np.flatnonzero(steps <= 0.0)
+    bad = np.flatnonzero(steps <= 0.0 if strict else steps < 0.0)
     if bad.size:
         k = int(bad[0])
+        how = "strictly increasing" if strict else "non-decreasing"
         raise ConfigError(
-            f"{name} must be strictly increasing [s]; {name}[{k}] = {arr[k]!r} is followed by "
-            f"{name}[{k + 1}] = {arr[k + 1]!r}"
+            f"{name} must be {how} [s]; {name}[{k}] = {arr[k]:g} is followed by "
+            f"{name}[{k + 1}] = {arr[k + 1]:g}"
         )
     return arr

@@ -1,0 +1,425 @@
+r"""Inverse kinematics for any arm: exact task, joint limits, posture, exact time derivatives.
+
+The base coordinates :math:`z_b(t)` come from the base path; the arm coordinates
+:math:`x(t) \in \mathbb{R}^n` are DEFINED, at every time, as the solution of
+
+.. math::
+    \min_x\; V(x) = \tfrac{w}{2}\lVert x - \bar x\rVert^2
+        - \beta \sum_{i\ \text{bounded}} \Bigl[\ln\frac{x_i - \ell_i}{u_i - \ell_i}
+        + \ln\frac{u_i - x_i}{u_i - \ell_i}\Bigr]
+    \quad\text{s.t.}\quad r(x, t) = 0,
+
+with :math:`r = [p(x, z_b) - p^*(t);\ \log_3(R^{*T} R(x, z_b))]` (the position of the
+end-effector frame, and its world orientation when one is asked for), :math:`\bar x` the rest
+posture, and :math:`(\ell_i, u_i)` the URDF limits shrunk by the margin
+(:mod:`smc_mm.ik.options`).  The posture term resolves the redundancy; the log barrier keeps
+every bounded joint strictly inside its margin and pushes it toward mid-range (limit
+avoidance).  The optimum satisfies the first-order conditions
+
+.. math:: F(x, \lambda, t) = \begin{bmatrix} \nabla V(x) + \tilde J(x, z_b)^T \lambda \\
+    r(x, t) \end{bmatrix} = 0,
+
+where :math:`\tilde J` is the task rows of the world-aligned frame Jacobian (on
+:math:`r = 0` its rows span the same space as :math:`\partial r / \partial x`).  While the KKT
+matrix :math:`K = \partial F / \partial(x, \lambda)` is regular, :math:`x(t)` is a smooth
+function of time, and its derivatives follow from differentiating :math:`F = 0` along
+:math:`c(t) = (x, \lambda, z_b, p^*)` (implicit function theorem):
+
+.. math::
+    K \begin{bmatrix}\dot x\\ \dot\lambda\end{bmatrix} = -\partial_t F, \qquad
+    K \begin{bmatrix}\ddot x\\ \ddot\lambda\end{bmatrix}
+        = -\frac{d^2}{ds^2} F\bigl(x + s\dot x,\ \lambda + s\dot\lambda,\
+            z_b + s\dot z_b + \tfrac{s^2}{2}\ddot z_b,\
+            p^* + s\dot p^* + \tfrac{s^2}{2}\ddot p^*\bigr)\Big|_{s=0}.
+
+The task rows of these equations are :math:`A\dot x = \dot p^* - A_b \dot z_b` and
+:math:`A\ddot x = \ddot p^* - \dot J \dot q` (the rates realise the path's velocity and
+acceleration exactly); the other rows are the time derivatives of the optimality condition,
+so :math:`(\dot x, \ddot x)` are the time derivatives of the positions (to the accuracy below),
+continuous from sample to sample.
+
+Numerics.  Positions: Newton on :math:`F = 0`, warm-started from the previous sample's
+second-order Taylor step and using the previous sample's :math:`K` (chord Newton), with a
+fraction-to-boundary rule; it stops when the task residual and the step are below ``tol``
+(default 1e-12 m / rad).  The first sample, and any sample where Newton stalls, first reaches
+the target by damped Gauss-Newton inside the bounds, then polishes by Newton.
+:math:`\partial r / \partial x` and the task part of :math:`\partial_t F` come from Pinocchio's
+Jacobian; the curvature :math:`\partial_x(\tilde J^T \lambda)` and the base part of
+:math:`\partial_t F` by central differences of the Jacobian (step 1e-6, error ~1e-10 relative);
+the acceleration right-hand side by central second differences along the curve above, with
+steps 2 and 1 ms combined by Richardson extrapolation (error ~1e-10 relative).
+
+A target the limited arm cannot reach, or a singular arm, is one :class:`UnreachableError`
+naming the time, the joint(s) at their bounds and the distance left (from a bounded least
+squares of the task residual, a local minimum).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ConfigError, UnreachableError
+from ..trajectories.sample import PathSample, as_times
+from .options import IKOptions, joint_bounds
+from .reach import closest_reach
+from .two_link import where
+
+__all__ = ["ConstrainedIK"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_FD_X = 1e-6  # central-difference step of the Jacobian curvature [rad or m]
+_FD_S = 2e-3  # second-difference step along the solution curve [s] (Richardson: and half)
+_MIN_SV_RATIO = 1e-6
+
+
+class ConstrainedIK:
+    """Arm coordinates, rates and accelerations along an end-effector path (module docs).
+
+    Args:
+        robot: The robot model (planar or fixed base).
+        options: :class:`~smc_mm.ik.IKOptions` (margin, orientation, posture, weights, tol).
+        q_arm_init: Rest posture and first guess [rad or m], (n_arm,), for the joints that
+            neither ``options.posture`` nor ``robot.posture`` place (default 0.5 each; a
+            ``robot.posture`` that is all zeros, the URDF zero, is not used).  A rest value
+            outside the bounds less the margin (or within 1 % of the band's edges) is
+            replaced by the middle of the band.
+
+    Raises:
+        ConfigError: no arm joints, an unknown joint in ``options.posture``, a rest posture
+            or ``q_arm_init`` of the wrong shape, a bounded joint with an empty range.
+
+    """
+
+    def __init__(self, robot, options: IKOptions | None = None, q_arm_init=None) -> None:
+        self.robot = robot
+        self.options = options if options is not None else IKOptions()
+        self.arm = np.asarray(robot.arm_v_index, dtype=np.intp)
+        self.nb = int(robot.base.nv)
+        n = self.arm.size
+        if n == 0:
+            raise ConfigError("ConstrainedIK needs at least one arm joint; the robot has none")
+        self.bounds = joint_bounds(robot, self.options.margin)
+        b = self.bounds
+        empty = np.flatnonzero(b.bounded & ~(b.inner_upper > b.inner_lower))
+        if empty.size:
+            i = int(empty[0])
+            raise ConfigError(
+                f"joint {b.names[i]} has an empty range [{b.lower[i]}, {b.upper[i]}]: "
+                "lock it instead of controlling it"
+            )
+        self.rest = self._rest_posture(q_arm_init)
+        self.w = self.options.posture_weight
+        self.beta = self.options.limit_weight
+        self.fid = robot.ee_frame_id
+        c = robot.coords
+        self._qmap = (c.q_lin, c.z_lin, c.cos_idx, c.sin_idx, c.z_ang, c.nq)
+        self._set_rows(np.arange(3), None)
+
+    # -- set-up ------------------------------------------------------------------------
+    def _rest_posture(self, q_arm_init) -> np.ndarray:
+        n, b = self.arm.size, self.bounds
+        if q_arm_init is None:
+            rest = np.full(n, 0.5)
+        else:
+            rest = np.asarray(q_arm_init, dtype=float)
+            if rest.shape != (n,) or not np.all(np.isfinite(rest)):
+                raise ConfigError(
+                    f"q_arm_init must be {n} finite arm coordinates ({', '.join(b.names)}), "
+                    f"got {np.asarray(q_arm_init).tolist()!r}"
+                )
+            rest = rest.copy()
+        posture = getattr(self.robot, "posture", None)
+        if posture is not None and not callable(posture):
+            robot_rest = self.robot.coords.coordinates(np.asarray(posture, dtype=float))[self.arm]
+            if np.any(robot_rest != 0.0):  # an all-zero posture is the URDF zero: a stretched arm
+                rest = robot_rest
+        for name, value in self.options.posture.items():
+            if name not in b.names:
+                raise ConfigError(
+                    f"posture names unknown joint {name!r}; arm joints: {', '.join(b.names)}"
+                )
+            rest[b.names.index(name)] = value
+        span = np.where(b.bounded, b.inner_upper - b.inner_lower, 0.0)
+        lo, hi = b.inner_lower + 0.01 * span, b.inner_upper - 0.01 * span
+        middle = 0.5 * (b.inner_lower + b.inner_upper)
+        return np.where(b.bounded & ((rest < lo) | (rest > hi)), middle, rest)
+
+    def _set_rows(self, prow: np.ndarray, rstar: np.ndarray | None) -> None:
+        """Task rows: kept position rows, then the angular rows when an orientation is held."""
+        self.prow = prow
+        self._off = np.array([i for i in range(3) if i not in prow], dtype=np.intp)
+        self._rstar = rstar
+        self.rows = prow if rstar is None else np.concatenate([prow, [3, 4, 5]])
+
+    # -- kinematics and the optimality conditions -----------------------------------------
+    def _z(self, zb, xa) -> np.ndarray:
+        z = np.empty(self.robot.nv)
+        z[: self.nb] = zb
+        z[self.arm] = xa
+        return z
+
+    def _kin(self, z):
+        """(position, rotation, 6 x nv world-aligned Jacobian) of the ee frame at z."""
+        model, data = self.robot.model, self.robot.data
+        q_lin, z_lin, cos_idx, sin_idx, z_ang, nq = self._qmap
+        q = np.empty(nq)
+        q[q_lin] = z[z_lin]
+        ang = z[z_ang]
+        q[cos_idx] = np.cos(ang)
+        q[sin_idx] = np.sin(ang)
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, self.fid)
+        J = pin.getFrameJacobian(model, data, self.fid, _LWA)
+        return M.translation.copy(), M.rotation.copy(), J.copy()
+
+    def _grad(self, x) -> np.ndarray:
+        b = self.bounds
+        g = self.w * (x - self.rest)
+        lo, hi = x - b.inner_lower, b.inner_upper - x
+        return g + self.beta * np.where(b.bounded, 1.0 / hi - 1.0 / lo, 0.0)
+
+    def _hess_diag(self, x) -> np.ndarray:
+        b = self.bounds
+        lo, hi = x - b.inner_lower, b.inner_upper - x
+        return self.w + self.beta * np.where(b.bounded, 1.0 / lo**2 + 1.0 / hi**2, 0.0)
+
+    def _residual(self, p, R, pstar) -> np.ndarray:
+        rp = (p - pstar)[self.prow]
+        if self._rstar is None:
+            return rp
+        return np.concatenate([rp, pin.log3(self._rstar.T @ R)])
+
+    def _dr(self, R, J, cols) -> np.ndarray:
+        """Exact derivative of the residual along the Pinocchio velocity columns ``cols``."""
+        d = J[self.prow][:, cols]
+        if self._rstar is None:
+            return d
+        jlog = pin.Jlog3(self._rstar.T @ R)
+        return np.vstack([d, jlog @ R.T @ J[3:, cols]])
+
+    def _F(self, xa, lam, zb, pstar, kin=None) -> tuple[np.ndarray, tuple]:
+        if kin is None:
+            kin = self._kin(self._z(zb, xa))
+        p, R, J = kin
+        top = self._grad(xa) + J[self.rows][:, self.arm].T @ lam
+        return np.concatenate([top, self._residual(p, R, pstar)]), kin
+
+    def _jt_lam(self, z, lam) -> np.ndarray:
+        return self._kin(z)[2][self.rows][:, self.arm].T @ lam
+
+    def _kkt(self, xa, lam, zb, kin) -> np.ndarray:
+        n, m = self.arm.size, lam.size
+        _, R, J = kin
+        K = np.zeros((n + m, n + m))
+        H = np.diag(self._hess_diag(xa))
+        z = self._z(zb, xa)
+        for j, iv in enumerate(self.arm):
+            zp, zm = z.copy(), z.copy()
+            zp[iv] += _FD_X
+            zm[iv] -= _FD_X
+            H[:, j] += (self._jt_lam(zp, lam) - self._jt_lam(zm, lam)) / (2.0 * _FD_X)
+        K[:n, :n] = H
+        K[:n, n:] = J[self.rows][:, self.arm].T
+        K[n:, :n] = self._dr(R, J, self.arm)
+        return K
+
+    def _rate_rhs(self, xa, lam, zb, zbd, pd, kin) -> np.ndarray:
+        """Partial time derivative of F at fixed (x, lambda): base motion and target motion."""
+        _, R, J = kin
+        z = self._z(zb, xa)
+        zd = np.zeros(self.robot.nv)
+        zd[: self.nb] = zbd
+        v = self.robot.coords.velocity(z, zd)
+        dr = self._dr(R, J, slice(None)) @ v
+        dr[: self.prow.size] -= pd[self.prow]
+        if self.nb == 0:
+            return np.concatenate([np.zeros(self.arm.size), dr])
+        h = _FD_X / max(1.0, float(np.max(np.abs(zbd))))
+        zp, zm = z.copy(), z.copy()
+        zp[: self.nb] += h * zbd
+        zm[: self.nb] -= h * zbd
+        top = (self._jt_lam(zp, lam) - self._jt_lam(zm, lam)) / (2.0 * h)
+        return np.concatenate([top, dr])
+
+    def _accel_rhs(self, x, lam, xd, lamd, zb, zbd, zbdd, ee, k, F0) -> np.ndarray:
+        scale = max(1.0, float(np.max(np.abs(xd))), float(np.max(np.abs(zbd), initial=0.0)))
+        b = self.bounds
+        room = np.where(xd < 0, x - b.inner_lower, b.inner_upper - x)
+        with np.errstate(divide="ignore"):
+            fit = float(np.min(0.25 * room / np.abs(xd)))  # probes stay inside the bounds
+        s0 = min(_FD_S / scale, fit)
+        diffs = []
+        for s in (s0, 0.5 * s0):
+            out = -2.0 * F0
+            for sg in (s, -s):
+                pstar = ee.p[k] + sg * ee.v[k] + 0.5 * sg * sg * ee.a[k]
+                zbs = zb + sg * zbd + 0.5 * sg * sg * zbdd
+                out = out + self._F(x + sg * xd, lam + sg * lamd, zbs, pstar)[0]
+            diffs.append(out / (s * s))
+        return (4.0 * diffs[1] - diffs[0]) / 3.0  # Richardson: error O(s^4)
+
+    # -- position solvers ----------------------------------------------------------------
+    def _step_limit(self, x, dx) -> float:
+        b = self.bounds
+        room = np.where(dx < 0, x - b.inner_lower, b.inner_upper - x)  # inf when unbounded
+        need = np.abs(dx)
+        hit = need > 0.99 * room
+        if not np.any(hit):
+            return 1.0
+        return float(np.min(0.99 * room[hit] / need[hit]))
+
+    def _pressed(self, x) -> bool:
+        """Whether a coordinate is within 1e-10 of its bound (Newton is pushing it out)."""
+        b = self.bounds
+        return bool(np.any(np.minimum(x - b.inner_lower, b.inner_upper - x) < 1e-10))
+
+    def _newton(self, x, lam, zb, pstar, K, iters, max_step=np.inf):
+        """Newton on F = 0 from (x, lam); returns (x, lam, kin, converged)."""
+        n, tol = self.arm.size, self.options.tol
+        kin = None
+        for it in range(iters):
+            F, kin = self._F(x, lam, zb, pstar)
+            if K is None or (it and it % 8 == 0):
+                K = self._kkt(x, lam, zb, kin)
+            try:
+                step = np.linalg.solve(K, -F)
+            except np.linalg.LinAlgError:
+                return x, lam, kin, False
+            dx = step[:n]
+            norm = float(np.max(np.abs(dx)))
+            alpha = min(self._step_limit(x, dx), max_step / max(norm, 1e-300))
+            x = x + alpha * dx
+            lam = lam + alpha * step[n:]
+            if alpha < 1.0 and self._pressed(x):
+                return x, lam, kin, False  # driven into a bound: the target needs more
+            if alpha == 1.0 and norm <= tol and float(np.max(np.abs(F[n:]))) <= 10 * tol:
+                return x, lam, self._kin(self._z(zb, x)), True
+        return x, lam, kin, False
+
+    def _polish(self, x, zb, pstar, iters):
+        """Reach the target inside the bounds, then Newton from there (first sample, rescue)."""
+        x, dist, _ = closest_reach(self, x, zb, pstar)
+        if dist > 1e-6:
+            return x, None, None, False
+        p, R, J = self._kin(self._z(zb, x))
+        A = J[self.rows][:, self.arm]
+        lam = -np.linalg.lstsq(A.T, self._grad(x), rcond=None)[0]
+        return self._newton(x, lam, zb, pstar, None, iters, max_step=0.2)
+
+    # -- the path ------------------------------------------------------------------------
+    def solve(self, ee: PathSample, base: PathSample | None = None, t=None) -> PathSample:
+        """Arm coordinates, rates and accelerations along a world end-effector target.
+
+        Args:
+            ee: World target [m, m/s, m/s^2], (N, 3).
+            base: Base pose (x, y, yaw) with derivatives, (N, 3); None for a fixed base.
+            t: Times [s], (N,), naming the failing time in errors and spacing the warm start.
+
+        Returns:
+            ``PathSample(z_arm, zd_arm, zdd_arm)``, each (N, n_arm).
+
+        Raises:
+            ConfigError: shapes disagree.
+            UnreachableError: the limited arm cannot follow the target, or is singular.
+
+        """
+        ee = PathSample(*(np.asarray(a, dtype=float) for a in ee))
+        n_s = ee.p.shape[0] if ee.p.ndim == 2 else -1
+        for name, arr in zip("pva", ee):
+            if arr.shape != (n_s, 3):
+                raise ConfigError(f"ee sample {name} must have shape (N, 3), got {arr.shape}")
+        if self.nb:
+            if base is None:
+                raise ConfigError(f"robot has a {self.robot.base.kind} base: pass a base sample")
+            zb_all = [np.asarray(a, dtype=float)[:, : self.nb] for a in base]
+            if any(a.shape != (n_s, self.nb) for a in zb_all):
+                raise ConfigError(f"base sample must have shape ({n_s}, 3)")
+        else:
+            zb_all = [np.zeros((n_s, 0))] * 3
+        if t is not None:
+            t = as_times(t)
+            if t.shape != (n_s,):
+                raise ConfigError(f"t must have shape ({n_s},), got {t.shape}")
+        n = self.arm.size
+        out = [np.empty((n_s, n)) for _ in range(3)]
+        self._set_rows(np.arange(3), None)
+        x, lam, K, xd, xdd, lamd = self.rest.copy(), None, None, None, None, None
+        jerk = np.zeros(n)
+        for k in range(n_s):
+            zb, zbd, zbdd = zb_all[0][k], zb_all[1][k], zb_all[2][k]
+            when = where(k, t)
+            if k == 0:
+                x, lam, K, kin = self._first(x, zb, ee.p[0], when)
+            else:
+                dt = (t[k] - t[k - 1]) if t is not None else 0.0
+                guess = x + dt * (xd + dt * (0.5 * xdd + dt * jerk / 6.0))
+                b = self.bounds  # the guess may not cross a bound: go at most halfway there
+                guess = np.clip(guess, 0.5 * (x + b.inner_lower), 0.5 * (x + b.inner_upper))
+                lam_guess = lam + dt * lamd
+                xn, ln, kin, ok = self._newton(
+                    guess, lam_guess, zb, ee.p[k], K, self.options.max_iter
+                )
+                if not ok:
+                    xn, ln, kin, ok = self._polish(x, zb, ee.p[k], 4 * self.options.max_iter)
+                if not ok:
+                    self._unreachable(x, zb, ee.p[k], when)
+                x, lam = xn, ln
+                K = self._kkt(x, lam, zb, kin)
+            self._check(x, zb, ee.p[k], kin, when)
+            rhs = self._rate_rhs(x, lam, zb, zbd, ee.v[k], kin)
+            sol = np.linalg.solve(K, -rhs)
+            xd, lamd = sol[:n], sol[n:]
+            F0 = self._F(x, lam, zb, ee.p[k], kin)[0]
+            acc = np.linalg.solve(K, -self._accel_rhs(x, lam, xd, lamd, zb, zbd, zbdd, ee, k, F0))
+            if k and t is not None:
+                jerk = (acc[:n] - xdd) / (t[k] - t[k - 1])
+            xdd = acc[:n]
+            out[0][k], out[1][k], out[2][k] = x, xd, xdd
+        return PathSample(*out)
+
+    def _first(self, x, zb, pstar, when):
+        """The first sample: choose the task rows and the orientation, reach, polish."""
+        p, R, J = self._kin(self._z(zb, x))
+        moving = np.linalg.norm(J[:3][:, self.arm], axis=1) > 1e-10
+        self._set_rows(np.flatnonzero(moving), None)
+        iters = 10 * self.options.max_iter
+        orient = self.options.orientation
+        if orient == "initial":
+            x, lam, kin, ok = self._polish(x, zb, pstar, iters)
+            if not ok:
+                self._unreachable(x, zb, pstar, when)
+            self._set_rows(self.prow, kin[1].copy())
+        elif orient != "none":
+            self._set_rows(self.prow, pin.rpy.rpyToMatrix(*orient))
+        x, lam, kin, ok = self._polish(x, zb, pstar, iters)
+        if not ok:
+            self._unreachable(x, zb, pstar, when)
+        return x, lam, self._kkt(x, lam, zb, kin), kin
+
+    def _check(self, x, zb, pstar, kin, when) -> None:
+        """The rows the arm cannot move must already match; the task must not be singular."""
+        p, R, J = kin
+        off = self._off
+        if off.size and np.max(np.abs((p - pstar)[off])) > 1e-9:
+            d = float(np.linalg.norm((p - pstar)[off]))
+            raise UnreachableError(
+                f"end-effector target out of reach at {when}: it is {d:.4g} m off the set the "
+                f"arm can reach (the arm cannot move its end effector along world "
+                f"{', '.join('xyz'[i] for i in off)})"
+            )
+        s = np.linalg.svd(self._dr(R, J, self.arm), compute_uv=False)
+        if s[-1] <= _MIN_SV_RATIO * s[0]:
+            raise UnreachableError(
+                f"end-effector target at a singular arm configuration at {when}: "
+                f"singular-value ratio {s[-1] / s[0]:.2e} of the task Jacobian "
+                f"< {_MIN_SV_RATIO:.0e}"
+            )
+
+    def _unreachable(self, x, zb, pstar, when) -> None:
+        from .reach import unreachable_message
+
+        raise UnreachableError(unreachable_message(self, x, zb, pstar, when))
+
+    def __repr__(self) -> str:
+        return f"ConstrainedIK({self.options!r})"
