@@ -1,0 +1,92 @@
+"""Seconds to build the joint reference of a 10 s path at 1 kHz (10001 samples), per arm.
+
+Usage: python benchmarks/ik.py [--repeat N] [--duration S]
+
+For each robot (example-robot-data URDFs): a UR5 on a planar base on a vertical 0.2 m circle
+(posture "elbow up, tool down"), a Panda on a planar base on a tilted circle holding its initial
+hand orientation, and the paper's 2R arm through the same constrained solver (ik="pinocchio")
+and through the analytic 2R (ik="analytic") for scale.  Prints the median of N runs measured in
+this one process, microseconds per sample, and the largest FK error of the reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from smc_mm.ik import IKOptions
+from smc_mm.reference import joint_reference
+from smc_mm.robot import RobotModel
+from smc_mm.trajectories import CirclePath, StraightLinePath
+
+ERD = Path(pin.__file__).parents[4] / "share" / "example-robot-data" / "robots"
+H = np.pi / 2
+UR_READY = {
+    "shoulder_pan_joint": 0.0,
+    "shoulder_lift_joint": -H,
+    "elbow_joint": H,
+    "wrist_1_joint": -H,
+    "wrist_2_joint": -H,
+    "wrist_3_joint": 0.0,
+}
+
+
+def cases():
+    """(label, robot, base path, ee path, ik, options)."""
+    line = StraightLinePath(speed=0.1)
+    ur5 = RobotModel(ERD / "ur_description/urdf/ur5_robot.urdf", base="planar", ee_frame="tool0")
+    panda = RobotModel(
+        ERD / "panda_description/urdf/panda.urdf", base="planar", ee_frame="panda_hand_tcp"
+    )
+    paper = RobotModel()
+    vertical = CirclePath((0.5, 0.1, 0.4), 0.2, 5.0, plane="xz")
+    tilted = CirclePath((0.55, 0.0, 0.45), 0.15, 4.0, normal=(1.0, 0.0, 1.0))
+    flat = CirclePath((0.85, 0.0, 0.3), 0.15, 5.0)
+    return [
+        (
+            "UR5, planar base, vertical circle",
+            ur5,
+            line,
+            vertical,
+            "pinocchio",
+            IKOptions(posture=UR_READY),
+        ),
+        (
+            "Panda, planar base, tilted circle, held orientation",
+            panda,
+            line,
+            tilted,
+            "pinocchio",
+            IKOptions(orientation="initial"),
+        ),
+        ("paper 2R, constrained solver", paper, line, flat, "pinocchio", IKOptions()),
+        ("paper 2R, analytic", paper, line, flat, "analytic", IKOptions()),
+    ]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--duration", type=float, default=10.0)
+    args = parser.parse_args()
+    t = np.arange(0.0, args.duration + 5e-4, 1e-3)
+    print(f"{t.size} samples ({args.duration:g} s at 1 kHz), median of {args.repeat} runs")
+    for label, robot, base, ee, ik, options in cases():
+        times = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            ref = joint_reference(robot, t, base, ee, ik=ik, options=options)
+            times.append(time.perf_counter() - t0)
+        fk = robot.frame_positions(robot.coords.configuration(ref.z))
+        err = float(np.max(np.linalg.norm(fk - ref.ee.p, axis=1)))
+        med = statistics.median(times)
+        print(f"{label:52s} {med:7.2f} s  {1e6 * med / t.size:7.0f} us/sample  FK {err:.1e} m")
+
+
+if __name__ == "__main__":
+    main()
