@@ -25,10 +25,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._validate import check_reference_inputs
 from .errors import ConfigError, UnreachableError
 from .ik import ELBOWS, ConstrainedIK, IKOptions, TwoLinkIK
 from .ik.two_link import where
-from .trajectories.sample import PathSample, increasing_times
+from .trajectories.sample import PathSample
 
 __all__ = [
     "IK_CHOICES",
@@ -284,11 +285,11 @@ def joint_reference(
             time and the distance).
 
     """
+    t = check_reference_inputs(robot, t, base_path, ee_path, ik, elbow)
     if ik not in IK_CHOICES:
         raise ConfigError(f"unknown ik {ik!r}; valid: {', '.join(IK_CHOICES)}")
     if elbow not in ELBOWS:
         raise ConfigError(f"unknown elbow {elbow!r}; valid: {', '.join(ELBOWS)}")
-    t = increasing_times("t", t, strict=False)
     options = options if options is not None else IKOptions()
     n = t.size
     base = _base_sample(robot, t, base_path)

@@ -250,5 +250,5 @@ def test_decreasing_times_are_refused():
     """joint_reference refuses a time grid that goes back, naming the pair."""
     robot = _robot(UR5, "planar", "tool0")
     circle = CirclePath((0.5, 0.1, 0.4), 0.2, 5.0, plane="xz")
-    with pytest.raises(ConfigError, match=r"t must be non-decreasing \[s\]; t\[1\] = 0\.2"):
+    with pytest.raises(ConfigError, match=r"t must not decrease \[s\], got t\[1\] = 0\.2 then"):
         joint_reference(robot, [0.0, 0.2, 0.1], StraightLinePath(), circle)

@@ -80,6 +80,11 @@ BASE_PATH_KINDS = {"arc": _arc, "line": _line, "waypoints": _waypoints}
 def read_base_path(bp: Table, base: str):
     """The base path (``None`` for a fixed base)."""
     base_path = None
+    if base == "fixed" and bp.present:
+        raise ConfigError(
+            f"{bp.source}: robot.base is 'fixed' and a fixed base takes no base path; "
+            "remove the [base_path] table or use base = 'planar'"
+        )
     if base != "fixed":
         kind = bp.get("kind", str, "line")
         if kind not in BASE_PATH_KINDS:

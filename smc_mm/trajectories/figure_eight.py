@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import check_bool
 from ..errors import ConfigError
 from .ee_path import EndEffectorPath
 from .plane import in_plane, resolve_plane
@@ -70,7 +71,9 @@ class FigureEightPath(EndEffectorPath):
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise ConfigError(f"direction must be +1 or -1, got {self.direction!r}")
         object.__setattr__(self, "direction", int(self.direction))
-        object.__setattr__(self, "moves_with_base", bool(self.moves_with_base))
+        object.__setattr__(
+            self, "moves_with_base", check_bool("moves_with_base", self.moves_with_base)
+        )
         if self.normal is not None:
             object.__setattr__(self, "normal", tuple(float(x) for x in self.normal))
         object.__setattr__(self, "_axes", axes)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import check_bool
 from ..errors import ConfigError
 from .ee_path import EndEffectorPath
 from .sample import PathSample, as_times, finite_number, finite_vector
@@ -66,7 +67,9 @@ class LineSegmentPath(EndEffectorPath):
             raise ConfigError(f"duration must be > 0 s, got {self.duration!r}")
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "start_time", finite_number("start_time", self.start_time, "s"))
-        object.__setattr__(self, "moves_with_base", bool(self.moves_with_base))
+        object.__setattr__(
+            self, "moves_with_base", check_bool("moves_with_base", self.moves_with_base)
+        )
 
     def local(self, t) -> PathSample:
         """Evaluate the segment in its own frame (base or world), (N, 3) [m], at times t [s]."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import check_str
 from ..errors import ConfigError
 from .sample import PathSample, finite_number
 
@@ -56,6 +57,7 @@ def resolve_plane(plane: str, normal) -> tuple[np.ndarray, np.ndarray, np.ndarra
         ConfigError: unknown plane name, both a non-default plane and a normal, bad normal.
 
     """
+    check_str("plane", plane)
     if plane not in PLANES:
         raise ConfigError(f"unknown plane {plane!r}; valid planes: {', '.join(PLANES)}")
     if normal is None:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import check_bool
 from ..errors import ConfigError
 from .ee_path import EndEffectorPath
 from .quintic_spline import QuinticSpline
@@ -45,7 +46,9 @@ class SplinePath(EndEffectorPath):
         spline = QuinticSpline(self.times, pts)
         object.__setattr__(self, "times", tuple(float(x) for x in spline.times))
         object.__setattr__(self, "points", tuple(tuple(float(x) for x in p) for p in pts))
-        object.__setattr__(self, "moves_with_base", bool(self.moves_with_base))
+        object.__setattr__(
+            self, "moves_with_base", check_bool("moves_with_base", self.moves_with_base)
+        )
         object.__setattr__(self, "_spline", spline)
 
     def local(self, t) -> PathSample:
