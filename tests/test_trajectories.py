@@ -29,11 +29,13 @@ def test_exports_sorted():
     assert trajectories.__all__ == sorted(trajectories.__all__)
     assert set(trajectories.__all__) == {
         "ArcPath",
+        "BaseArcPath",
         "CirclePath",
         "EndEffectorPath",
         "FigureEightPath",
         "LineSegmentPath",
         "PathSample",
+        "SCurvePath",
         "SplinePath",
         "StraightLinePath",
         "WaypointPath",
