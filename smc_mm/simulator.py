@@ -204,19 +204,7 @@ def simulate(
                 f"slip {np.round(slip, 6).tolist()} m/s; build it as robot.rolling.velocity(nu)"
             )
 
-    cm = plant.coords
-    if plant.rolling is not None:  # diff-drive base: the reduced (rolling) dynamics
-        stepper = RollingPlantStepper(
-            plant.model, plant.rolling, actuators.stall, actuators.slope, config.integrator
-        )
-    else:
-        stepper = PlantStepper(
-            plant.model,
-            actuators.stall,
-            actuators.slope,
-            config.integrator,
-            None if cm.planar is None else cm.planar[1],
-        )
+    stepper = plant_stepper(plant, actuators, config)
     names = plant.coordinate_names
     D = None if disturbance is None else disturbance.sample(t, names)
     dQ, dV = (None, None) if noise is None else noise.sample(n, names)
@@ -291,6 +279,25 @@ def simulate(
         "steps": n,
     }
     return result
+
+
+def plant_stepper(plant: RobotModel, actuators: ActuatorLimits, config: SimulationConfig):
+    """The object that steps this plant over one control period (see :mod:`smc_mm.integrators`).
+
+    ``simulate`` and the per-lane path of :func:`smc_mm.batch.simulate_batch` both build it here.
+    """
+    cm = plant.coords
+    if getattr(plant, "rolling", None) is not None:  # diff-drive base: the reduced dynamics
+        return RollingPlantStepper(
+            plant.model, plant.rolling, actuators.stall, actuators.slope, config.integrator
+        )
+    return PlantStepper(
+        plant.model,
+        actuators.stall,
+        actuators.slope,
+        config.integrator,
+        None if cm.planar is None else cm.planar[1],
+    )
 
 
 def _check_reference(reference, t, nv, config) -> None:
@@ -386,6 +393,8 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
         base_pose=base_pose,
         base_ref=np.asarray(reference.base.p),
         coordinate_names=plant.coordinate_names,
-        arm_index=plant.arm_v_index,
+        # the joints driven by actuators: the arm, and a diff-drive base's wheels (so their
+        # torques, angles and limits appear in the figures and metrics like the arm's)
+        arm_index=plant.actuated_v_index if plant.rolling is not None else plant.arm_v_index,
         metadata=meta,
     )

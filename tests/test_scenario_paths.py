@@ -121,7 +121,7 @@ def test_ee_path_kinds(paper, section, expected):
         (
             "base_path",
             {"kind": "spiral"},
-            "base_path.kind 'spiral' unknown; valid: arc, line, waypoints",
+            "base_path.kind 'spiral' unknown; valid: arc, line, s_curve, waypoints",
         ),
         (
             "ee_path",

@@ -2,7 +2,9 @@
 
 ``[base_path] kind`` is ``"line"`` (default; keys ``start``, ``heading``, ``speed``,
 ``ramp_time``), ``"arc"`` (``center``, ``radius``, ``start_angle``, ``speed``, ``direction``,
-``ramp_time``) or ``"waypoints"`` (``times``, ``poses`` = list of [x, y, yaw]).
+``ramp_time``; :class:`~smc_mm.trajectories.ArcPath`), ``"s_curve"`` (``start``, ``heading``,
+``speed``, ``amplitude``, ``wavelength``; a lane change for a differential drive) or
+``"waypoints"`` (``times``, ``poses`` = list of [x, y, yaw]).
 
 ``[ee_path] kind`` is ``"circle"`` (default; ``center``, ``radius``, ``period``, ``plane`` or
 ``normal``, ``phase``, ``direction``), ``"line"`` (``start``, ``end``, ``duration``,
@@ -19,6 +21,7 @@ from ..trajectories import (
     CirclePath,
     FigureEightPath,
     LineSegmentPath,
+    SCurvePath,
     SplinePath,
     StraightLinePath,
     WaypointPath,
@@ -61,8 +64,8 @@ def _line(bp: Table) -> StraightLinePath:
 
 def _arc(bp: Table) -> ArcPath:
     return ArcPath(
-        center=bp.floats("center", 2, (0.0, 0.0)),
-        radius=bp.get("radius", float),
+        center=bp.floats("center", 2, (0.0, 1.0)),
+        radius=bp.get("radius", float, 1.0),
         start_angle=bp.get("start_angle", float, -1.5707963267948966),
         speed=bp.get("speed", float, 0.1),
         direction=bp.get("direction", int, 1),
@@ -74,7 +77,17 @@ def _waypoints(bp: Table) -> WaypointPath:
     return WaypointPath(times=_times(bp), poses=tuple(map(tuple, _rows(bp, "poses", 3))))
 
 
-BASE_PATH_KINDS = {"arc": _arc, "line": _line, "waypoints": _waypoints}
+def _s_curve(bp: Table) -> SCurvePath:
+    return SCurvePath(
+        start=bp.floats("start", 2, (0.0, 0.0)),
+        heading=bp.get("heading", float, 0.0),
+        speed=bp.get("speed", float, 0.1),
+        amplitude=bp.get("amplitude", float, 0.2),
+        wavelength=bp.get("wavelength", float, 1.0),
+    )
+
+
+BASE_PATH_KINDS = {"arc": _arc, "line": _line, "s_curve": _s_curve, "waypoints": _waypoints}
 
 
 def read_base_path(bp: Table, base: str):

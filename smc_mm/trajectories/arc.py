@@ -32,7 +32,8 @@ class ArcPath:
     The yaw is continuous (not wrapped) and the base faces its direction of travel.
 
     Attributes:
-        center: Centre (x, y) [m] in the world.
+        center: Centre (x, y) [m] in the world (default: the base starts at the origin
+            facing +x).
         radius: R [m] (> 0).
         start_angle: :math:`\theta_0` [rad], the polar angle of the base about the centre at t = 0.
         speed: Cruise speed along the arc [m/s] (>= 0).
@@ -45,7 +46,7 @@ class ArcPath:
 
     """
 
-    center: tuple[float, float] = (0.0, 0.0)
+    center: tuple[float, float] = (0.0, 1.0)
     radius: float = 1.0
     start_angle: float = -math.pi / 2
     speed: float = 0.1
