@@ -50,6 +50,7 @@ period = 10000.0       # [s] so slow that the link is held level
 plane = "xz"
 [ik]
 method = "pinocchio"
+posture = {{ joint_1 = 0.0 }}   # rest level (the default posture fails this 1-joint arm at t = 0)
 [controller]
 lambda = 20.0
 k = 200.0
