@@ -51,21 +51,19 @@ class Interrupted(KeyboardInterrupt):
 
 @contextlib.contextmanager
 def signals_as_exceptions() -> Iterator[None]:
-    """Raise :class:`Interrupted` on the first SIGINT, SIGTERM or SIGHUP; ignore later ones.
+    """Raise :class:`Interrupted` on every SIGINT, SIGTERM or SIGHUP inside the block.
 
-    Later signals are ignored so that the cleanup the first one started is not cut short.  The
-    previous handlers are restored on exit.  Outside the main thread (where Python cannot set
-    handlers) this does nothing.
+    Every signal raises, a second one too: if the first was swallowed somewhere (Python only
+    prints an exception raised in a finalizer), the next still stops the command.  The cleanup
+    that must not be cut short runs under :func:`signals_deferred`.  The previous handlers are
+    restored on exit.  Outside the main thread (where Python cannot set handlers) this does
+    nothing.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    fired: list[int] = []
 
     def handler(signum, frame):
-        if fired:
-            return
-        fired.append(signum)
         raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in HANDLED_SIGNALS}
