@@ -156,6 +156,7 @@ def assert_clean_failure(proc, tmp_path, out, *words):
         assert word in lines[0], (word, lines[0])
     assert not out.exists() or not [p for p in out.rglob("*") if p.is_file()]
     assert not list(tmp_path.rglob("*.tmp*"))
+    assert not list(tmp_path.rglob("*.smc-mm-*"))  # no temporary or set-aside output folder
     return lines[0]
 
 
