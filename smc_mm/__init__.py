@@ -7,12 +7,14 @@ Layers, each importing only those below it:
    :mod:`~smc_mm._validate` (argument checks), :mod:`~smc_mm.memory` (memory of a run);
 1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
    :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result` with :mod:`~smc_mm.result_checks` (on load it
-   rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it);
+   rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it),
+   :mod:`~smc_mm.robustness`;
 2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics),
    :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
    (with :mod:`~smc_mm.reference_inputs`);
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
-   :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`);
+   :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`), and beside it the batched
+   lockstep engine :mod:`~smc_mm.batch` (its vectorised lanes in :mod:`~smc_mm.batch_lanes`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
    :mod:`~smc_mm.runner`, :mod:`~smc_mm.output_dir` (transactional output folders),
    :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`;
@@ -23,6 +25,7 @@ Layers, each importing only those below it:
 from __future__ import annotations
 
 from .actuators import PAPER_ARM_LIMITS, ActuatorLimits, TorqueSpeedLimit
+from .batch import BatchCase, simulate_batch
 from .controllers import (
     ComputedTorqueController,
     Controller,
@@ -47,6 +50,7 @@ from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
 from .robot import ModelVariant, RobotModel
+from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
@@ -59,12 +63,15 @@ __all__ = [
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
     "ArgumentTypeError",
+    "BatchCase",
     "CirclePath",
     "ComputedTorqueController",
     "ConfigError",
     "Controller",
+    "Disturbance",
     "FrameError",
     "JointReference",
+    "MeasurementNoise",
     "ModelVariant",
     "OutputFolderError",
     "PDGains",
@@ -91,5 +98,6 @@ __all__ = [
     "joint_reference",
     "load_scenario",
     "simulate",
+    "simulate_batch",
     "switching_function",
 ]
