@@ -29,6 +29,7 @@ from .scenario import CaseSpec, Scenario
 
 __all__ = [
     "TABLE_JOINTS",
+    "WIDE_JOINTS",
     "case_record",
     "case_slug",
     "format_table",
@@ -69,8 +70,17 @@ def case_record(case: CaseSpec, result: SimulationResult, transient: float) -> d
     return rec
 
 
-TABLE_JOINTS = 3
-"""At most this many joints get columns in :func:`format_table`; with more, the worst are shown."""
+TABLE_JOINTS = 8
+"""At most this many joints appear in :func:`format_table`; with more, the worst are shown."""
+
+WIDE_JOINTS = 3
+"""Up to this many joints (and a table at most 100 characters wide) get columns each."""
+
+_GROUPS = (
+    ("chattering [-]", "chattering", "chattering_index", lambda x, w: f"{x:>{w}.3g}"),
+    ("margin [-]", "margin", "saturation_margin", lambda x, w: f"{x:>{w}.3f}"),
+    ("saturated [%]", "saturated", "saturated_fraction", lambda x, w: f"{100 * x:>{w}.2f}"),
+)
 
 
 def table_joints(records: Sequence[dict], limit: int = TABLE_JOINTS) -> tuple[list[int], str]:
@@ -99,42 +109,63 @@ def table_joints(records: Sequence[dict], limit: int = TABLE_JOINTS) -> tuple[li
     return shown, note
 
 
-def format_table(records: Sequence[dict], limit: int = TABLE_JOINTS) -> str:
+def _errors(r: dict, lw: int) -> str:
+    return f"{r['label']:<{lw}} {1e3 * r['ee_rms_error_m']:>9.4f} {1e3 * r['ee_max_error_m']:>9.4f}"
+
+
+def _wide(records: Sequence[dict], shown: list[int], lw: int) -> list[str]:
+    """Columns per joint, grouped by metric (the paper's 2-joint table)."""
+    names = [records[0]["joint_names"][j] for j in shown]
+    # Columns wide enough for the joint names and for each group's title over them.
+    w = max([8, *(len(n) for n in names)])
+    w = max(w, -(-(len("saturated [%]") + 2 - len(names)) // len(names)))
+    span = len(names) * (w + 1) - 1
+    top = f"{'':<{lw}} {'':>9} {'':>9}" + "".join(f" {t:^{span}}" for t, _, _, _ in _GROUPS)
+    head = f"{'case':<{lw}} {'ee RMS':>9} {'ee max':>9}" + "".join(
+        f" {n:>{w}}" for _ in _GROUPS for n in names
+    )
+    lines = [top.rstrip(), head, f"{'':<{lw}} {'[mm]':>9} {'[mm]':>9}", "-" * len(head)]
+    for r in records:
+        cells = "".join(" " + fmt(float(r[key][j]), w) for _, _, key, fmt in _GROUPS for j in shown)
+        lines.append(_errors(r, lw) + cells)
+    return lines
+
+
+def _long(records: Sequence[dict], shown: list[int], lw: int) -> list[str]:
+    """One row per joint under each case: bounded width for any number of joints."""
+    names = [records[0]["joint_names"][j] for j in shown]
+    jw = max([5, *(len(n) for n in names)])
+    head = f"{'case':<{lw}} {'ee RMS':>9} {'ee max':>9}  {'joint':<{jw}}" + "".join(
+        f" {short:>10}" for _, short, _, _ in _GROUPS
+    )
+    units = f"{'':<{lw}} {'[mm]':>9} {'[mm]':>9}  {'':<{jw}}" + "".join(
+        f" {t[t.index('[') :]:>10}" for t, _, _, _ in _GROUPS
+    )
+    lines = [head, units, "-" * len(head)]
+    for r in records:
+        for row, (j, name) in enumerate(zip(shown, names)):
+            lead = _errors(r, lw) if row == 0 else " " * (lw + 20)
+            cells = "".join(" " + fmt(float(r[key][j]), 10) for _, _, key, fmt in _GROUPS)
+            lines.append(f"{lead}  {name:<{jw}}{cells}")
+    return lines
+
+
+def format_table(records: Sequence[dict], limit: int = TABLE_JOINTS, width: int = 100) -> str:
     """A fixed-width results table of the case records, joints named.
 
     Columns: ee RMS and max error [mm], then chattering index, saturation margin and saturated
-    share [%] per joint.  With more than ``limit`` joints a first line says which are shown
+    share [%] per joint.  Up to :data:`WIDE_JOINTS` joints, if the table stays within ``width``
+    characters, each joint gets columns (the paper's table); otherwise each case takes one row
+    per joint.  With more than ``limit`` joints a first line says which are shown
     (:func:`table_joints`); one line per URDF limit a case violated follows the table.
     """
     shown, note = table_joints(records, limit)
-    names = [records[0]["joint_names"][j] for j in shown] if records else []
-    # Columns wide enough for the joint names and for each group's title over them.
-    w = max([8, *(len(n) for n in names)])
-    if names:
-        w = max(w, -(-(len("saturated [%]") + 2 - len(names)) // len(names)))
-    groups = (
-        ("chattering [-]", "chattering_index", lambda x: f"{x:>{w}.3g}"),
-        ("margin [-]", "saturation_margin", lambda x: f"{x:>{w}.3f}"),
-        ("saturated [%]", "saturated_fraction", lambda x: f"{100 * x:>{w}.2f}"),
-    )
-    span = len(names) * (w + 1) - 1
-    lead = f"{'':<22} {'':>9} {'':>9}"
-    top = lead + "".join(f" {title:^{span}}" for title, _, _ in groups) if names else ""
-    head = f"{'case':<22} {'ee RMS':>9} {'ee max':>9}" + "".join(
-        f" {n:>{w}}" for _ in groups for n in names
-    )
-    units = f"{'':<22} {'[mm]':>9} {'[mm]':>9}"
-    lines = ([note] if note else []) + ([top.rstrip()] if top.strip() else [])
-    lines += [head, units, "-" * len(head)]
-    violations = []
-    for r in records:
-        cells = "".join(" " + fmt(float(r[key][j])) for _, key, fmt in groups for j in shown)
-        lines.append(
-            f"{r['label']:<22} {1e3 * r['ee_rms_error_m']:>9.4f} "
-            f"{1e3 * r['ee_max_error_m']:>9.4f}{cells}"
-        )
-        violations += [f"limits ({r['label']}): {line}" for line in limit_violations(r)]
-    return "\n".join(lines + violations)
+    lw = max([22, *(len(r["label"]) for r in records)])
+    lines = _wide(records, shown, lw) if 0 < len(shown) <= WIDE_JOINTS else []
+    if not lines or max(len(x) for x in lines) > width:
+        lines = _long(records, shown, lw)
+    violations = [f"limits ({r['label']}): {line}" for r in records for line in limit_violations(r)]
+    return "\n".join(([note] if note else []) + lines + violations)
 
 
 def write_report(
