@@ -59,7 +59,13 @@ def prepare(scenario: Scenario) -> Prepared:
     )
     t = scenario.simulation.time_grid()
     reference = joint_reference(
-        plant, t, scenario.base_path, scenario.ee_path, ik=scenario.ik, elbow=scenario.elbow
+        plant,
+        t,
+        scenario.base_path,
+        scenario.ee_path,
+        ik=scenario.ik,
+        elbow=scenario.elbow,
+        options=scenario.ik_options,
     )
     actuators = resolve_actuators(plant, scenario.actuators)
     names = plant.coordinate_names

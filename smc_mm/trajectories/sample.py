@@ -10,7 +10,7 @@ import numpy as np
 from .._validate import is_number
 from ..errors import ArgumentTypeError, ConfigError
 
-__all__ = ["PathSample", "as_times", "finite_number"]
+__all__ = ["PathSample", "as_times", "finite_number", "finite_vector", "increasing_times"]
 
 
 class PathSample(NamedTuple):
@@ -63,3 +63,34 @@ def finite_number(name: str, value, unit: str) -> float:
     if not math.isfinite(x):
         raise ConfigError(f"{name} must be finite [{unit}], got {value!r}")
     return x
+
+
+def finite_vector(name: str, value, n: int, unit: str, what: str) -> tuple[float, ...]:
+    """``value`` as ``n`` finite floats, else ConfigError (``what``: e.g. ``"(x, y, z)"``)."""
+    try:
+        vals = tuple(value)
+    except TypeError:
+        vals = (value,)
+    if len(vals) != n:
+        raise ConfigError(f"{name} must be {what} [{unit}], got {value!r}")
+    return tuple(finite_number(name, x, unit) for x in vals)
+
+
+def increasing_times(name: str, t, strict: bool = True) -> np.ndarray:
+    """Finite 1-D times [s], increasing (strictly, or never decreasing when not ``strict``).
+
+    Raises:
+        ConfigError: non-finite or not increasing (names the first bad pair).
+
+    """
+    arr = as_times(t)
+    steps = np.diff(arr)
+    bad = np.flatnonzero(steps <= 0.0 if strict else steps < 0.0)
+    if bad.size:
+        k = int(bad[0])
+        how = "strictly increasing" if strict else "non-decreasing"
+        raise ConfigError(
+            f"{name} must be {how} [s]; {name}[{k}] = {arr[k]:g} is followed by "
+            f"{name}[{k + 1}] = {arr[k + 1]:g}"
+        )
+    return arr
