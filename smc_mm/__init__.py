@@ -46,6 +46,7 @@ from .errors import (
     UrdfError,
     ViewerError,
 )
+from .ik import IKOptions
 from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -54,7 +55,16 @@ from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
-from .trajectories import CirclePath, PathSample, StraightLinePath
+from .trajectories import (
+    ArcPath,
+    CirclePath,
+    FigureEightPath,
+    LineSegmentPath,
+    PathSample,
+    SplinePath,
+    StraightLinePath,
+    WaypointPath,
+)
 
 __version__ = "0.1.0"
 
@@ -62,6 +72,7 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "ArcPath",
     "ArgumentTypeError",
     "BatchCase",
     "CirclePath",
@@ -69,8 +80,11 @@ __all__ = [
     "ConfigError",
     "Controller",
     "Disturbance",
+    "FigureEightPath",
     "FrameError",
+    "IKOptions",
     "JointReference",
+    "LineSegmentPath",
     "MeasurementNoise",
     "ModelVariant",
     "OutputFolderError",
@@ -86,12 +100,14 @@ __all__ = [
     "SlidingModeController",
     "SmcGains",
     "SmcMmError",
+    "SplinePath",
     "StraightLinePath",
     "TorqueSpeedLimit",
     "TrackingMetrics",
     "UnreachableError",
     "UrdfError",
     "ViewerError",
+    "WaypointPath",
     "__version__",
     "compute_metrics",
     "initial_state",
