@@ -49,6 +49,7 @@ from .errors import (
     UrdfError,
     ViewerError,
 )
+from .ik import IKOptions
 from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -57,7 +58,16 @@ from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
-from .trajectories import CirclePath, PathSample, StraightLinePath
+from .trajectories import (
+    ArcPath,
+    CirclePath,
+    FigureEightPath,
+    LineSegmentPath,
+    PathSample,
+    SplinePath,
+    StraightLinePath,
+    WaypointPath,
+)
 
 __version__ = "0.1.0"
 
@@ -65,6 +75,7 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "ArcPath",
     "ArgumentTypeError",
     "BatchCase",
     "CirclePath",
@@ -73,8 +84,11 @@ __all__ = [
     "Controller",
     "Disturbance",
     "ExecutorError",
+    "FigureEightPath",
     "FrameError",
+    "IKOptions",
     "JointReference",
+    "LineSegmentPath",
     "MeasurementNoise",
     "ModelVariant",
     "OutputFolderError",
@@ -90,12 +104,14 @@ __all__ = [
     "SlidingModeController",
     "SmcGains",
     "SmcMmError",
+    "SplinePath",
     "StraightLinePath",
     "TorqueSpeedLimit",
     "TrackingMetrics",
     "UnreachableError",
     "UrdfError",
     "ViewerError",
+    "WaypointPath",
     "__version__",
     "compute_metrics",
     "initial_state",
