@@ -10,7 +10,10 @@ Prints, measured in this one process (medians over --repeat runs):
   lockstep loop alone, with 1 and 2 threads in Pinocchio's parallel calls;
 - the ratio of each to the single run (target, issue 9: at most 0.3 at N = 64);
 - the agreement of the four paper cases between the two engines (max |q| difference and the
-  chattering index of joint 1), which shows where the saturated start-up is chaotic.
+  chattering index of joint 1), which shows where the saturated start-up is chaotic;
+- with --sweep400: the wall time of a 20 x 20 (lambda, k) grid of the paper's run through
+  simulate_batch in chunks of 64 (the engine alone, in this process: no sweep files, no
+  workers), against 400 times the median single run.
 The scenario (models, inverse-kinematics reference, limits) is prepared once.
 """
 
@@ -127,6 +130,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[16, 64, 256])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--sweep400", action="store_true", help="time a 400-case grid too")
     args = parser.parse_args()
 
     scenario = load_scenario(paper_scenario_path())
@@ -158,6 +162,23 @@ def main() -> None:
                 f"| simulate_batch() | {n} | {threads} | {us:.2f} | {us_loop:.2f} "
                 f"| {us / us_single:.2f} |"
             )
+    if args.sweep400:
+        cases = grid_cases(400, offset)
+        t0 = time.perf_counter()
+        for i in range(0, 400, 64):
+            simulate_batch(
+                prepared.plant,
+                prepared.reference,
+                prepared.actuators,
+                scenario.simulation,
+                cases[i : i + 64],
+                collect=lambda i, r: None,
+            )
+        wall = time.perf_counter() - t0
+        print(
+            f"\n400-case (lambda, k) grid, chunks of 64, one thread: {wall:.1f} s "
+            f"(400 single runs at the median above: {400 * single:.1f} s)"
+        )
     print("\nthe paper's four cases, simulate() versus simulate_batch() (same integrator):\n")
     print("| case | max abs dq | dq > 1e-9 from | chat j1 (single) | chat j1 (batch) |")
     print("|---|---:|---:|---:|---:|")
