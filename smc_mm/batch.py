@@ -24,6 +24,7 @@ mixes cases, so a case re-run alone (N = 1) reproduces its batched result bit fo
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -44,6 +45,7 @@ from .simulator import (
     _assemble,
     _check_reference,
     _Runaway,
+    describe_plant,
     initial_state,
     plant_stepper,
 )
@@ -229,6 +231,7 @@ def simulate_batch(
 
     out: list = []
     runaway = _Runaway(robot, config)
+    described = {v: describe_plant(m, actuators) for v, m in plants.items()}
     for i, c in enumerate(cases):
         Q, V, TAU = Qh[i].copy(), Vh[i].copy(), Th[i].copy()  # no view pins the batch
         outcome: Any
@@ -251,7 +254,17 @@ def simulate_batch(
                 "case": c.describe(),
             }
             outcome = _assemble(
-                plants[c.plant], controllers[i], reference, actuators, config, t, Q, V, TAU, meta
+                plants[c.plant],
+                controllers[i],
+                reference,
+                actuators,
+                config,
+                t,
+                Q,
+                V,
+                TAU,
+                meta,
+                copy.deepcopy(described[c.plant]),  # no dict shared between results
             )
             outcome.metadata["timing"] = {
                 "loop_s": loop_s / N,

@@ -353,7 +353,23 @@ class _Runaway:
         )
 
 
-def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, metadata):
+def describe_plant(plant: RobotModel, actuators: ActuatorLimits) -> dict:
+    """The plant-side descriptions a result's metadata holds."""
+    return {
+        "robot": plant.describe(),
+        "actuators": actuators.describe(),
+        "joint_limits": plant.joint_limits.describe(),
+    }
+
+
+def _assemble(
+    plant, controller, reference, actuators, config, t, Q, V, TAU, metadata, described=None
+):
+    """The SimulationResult of a run.
+
+    ``described`` may hold the plant-side descriptions (:func:`describe_plant`) already
+    computed: a batch shares them between its cases.
+    """
     cm = plant.coords
     z = cm.coordinates(Q)
     zd = cm.rates(Q, V)
@@ -365,11 +381,12 @@ def _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, met
     base_pose = np.zeros((len(t), 3))
     if nb:
         base_pose[:] = z[:, :3]
+    shared = described if described is not None else describe_plant(plant, actuators)
     meta = {
-        "robot": plant.describe(),
+        "robot": shared["robot"],
         "controller": controller.describe(),
-        "actuators": actuators.describe(),
-        "joint_limits": plant.joint_limits.describe(),
+        "actuators": shared["actuators"],
+        "joint_limits": shared["joint_limits"],
         "simulation": asdict(config),
         "angular": cm.angular.tolist(),
         "versions": {"pinocchio": pin.__version__, "numpy": np.__version__},
