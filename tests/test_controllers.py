@@ -17,8 +17,8 @@ from smc_mm.errors import ConfigError
 from smc_mm.robot import RobotModel
 from smc_mm.switching import SWITCHING_FUNCTIONS
 
-# A planar-base arm whose first joint is continuous (nq = 2: cos, sin): it takes the
-# controller's general (non fast-path) coordinate handling.
+# A planar-base arm whose first joint is continuous (nq = 2: cos, sin): the controller's float
+# fast path must handle it (atan2 of the pair, wrapped error) like the planar yaw.
 CONTINUOUS_URDF = """<?xml version="1.0"?>
 <robot name="cont_arm">
   <link name="base_link">
@@ -65,6 +65,20 @@ def continuous(tmp_path_factory) -> RobotModel:
     path = tmp_path_factory.mktemp("urdf") / "cont_arm.urdf"
     path.write_text(CONTINUOUS_URDF)
     return RobotModel(path)
+
+
+@pytest.fixture(scope="module")
+def continuous_fixed(tmp_path_factory) -> RobotModel:
+    path = tmp_path_factory.mktemp("urdf") / "cont_arm.urdf"
+    path.write_text(CONTINUOUS_URDF)
+    return RobotModel(path, base="fixed")
+
+
+@pytest.fixture(scope="module")
+def tiago_wheels() -> RobotModel:
+    """TIAGo's base, torso and arm plus its two wheels, continuous joints after the arm."""
+    joints = ["torso_lift_joint", *(f"arm_{i}_joint" for i in range(1, 8))]
+    return RobotModel.from_name("tiago", joints=[*joints, "wheel_left_joint", "wheel_right_joint"])
 
 
 # -- the law, written out independently of smc_mm's coordinate map -------------------------
@@ -138,7 +152,7 @@ def _random_state(robot, rng):
     return q, v, ref
 
 
-MODELS = ["planar", "fixed", "continuous"]
+MODELS = ["planar", "fixed", "continuous", "continuous_fixed"]
 
 
 # -- tau = M_hat u_v + h_hat ------------------------------------------------------------------
@@ -248,8 +262,24 @@ def test_yaw_error_is_wrapped(planar, yaw, yaw_ref):
     )
 
 
+@pytest.mark.parametrize("which", ["continuous", "continuous_fixed", "tiago_wheels"])
+def test_continuous_joints_take_the_float_fast_path(request, which):
+    """Continuous joints stay on the float fast path, and its torque is the law's (random)."""
+    robot = request.getfixturevalue(which)
+    ctrl = SlidingModeController(robot, SmcGains(30.0, 8.0, 0.1, "tanh"))
+    assert ctrl._fast and not ctrl._plain_arm
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, v, (z_ref, zd_ref, zdd_ref) = _random_state(robot, rng)
+        e, ed = _errors(robot, q, v, z_ref, zd_ref)
+        u = zdd_ref - 30.0 * ed - 8.0 * np.tanh((ed + 30.0 * e) / 0.1)
+        tau = ctrl.compute(q, v, z_ref, zd_ref, zdd_ref)
+        expected = _expected_tau(robot, q, v, u)
+        np.testing.assert_allclose(tau, expected, rtol=1e-10, atol=1e-9 * np.abs(expected).max())
+
+
 def test_continuous_joint_error_is_wrapped(continuous):
-    """On the general coordinate path, yaw and a continuous joint both wrap 2 pi - 0.1 to -0.1."""
+    """Yaw and a continuous joint both wrap 2 pi - 0.1 to -0.1."""
     ctrl = ComputedTorqueController(continuous, PDGains(100.0, 20.0))
     z = np.array([0.0, 0.0, math.pi - 0.05, math.pi - 0.05, 0.3])
     z_ref = np.array([0.0, 0.0, -math.pi + 0.05, -math.pi + 0.05, 0.3])

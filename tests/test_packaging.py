@@ -35,13 +35,30 @@ def test_wheel_contains_package_data(wheel):
     assert "smc-mm = smc_mm.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
 
 
+def test_wheel_maps_the_top_level_urdf_folder_and_every_subpackage(wheel):
+    """Every URDF of the top-level urdf/ folder and every smc_mm subpackage is in the wheel."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    urdfs = sorted(p.name for p in (ROOT / "urdf").glob("*.urdf"))
+    assert urdfs and not (ROOT / "smc_mm" / "urdf").exists()
+    for name in urdfs:
+        assert f"smc_mm/urdf/{name}" in names
+    for init in (ROOT / "smc_mm").rglob("__init__.py"):
+        rel = init.relative_to(ROOT).as_posix()
+        assert rel in names, f"{rel} is missing from the wheel"
+
+
 def test_installed_wheel_finds_its_urdf(wheel, tmp_path):
-    """Outside the source tree, packaged_urdf() and the paper scenario resolve to real files."""
+    """Outside the source tree, packaged_urdf(), package://smc_mm/urdf/... and the paper
+    scenario resolve to real files, and a result's package:// reference round-trips."""
     target = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(target)
     code = (
-        "import smc_mm, sys; from smc_mm.resources import packaged_urdf, packaged_scenario;"
+        "import smc_mm, sys; from smc_mm.resources import packaged_urdf, packaged_scenario,"
+        " resolve_packaged, packaged_reference;"
         "assert 'site' in smc_mm.__file__, smc_mm.__file__;"
+        "p = resolve_packaged('package://smc_mm/urdf/mm2link.urdf');"
+        "assert 'site' in str(p) and p == packaged_urdf(), p;"
+        "assert packaged_reference(p) == 'package://smc_mm/urdf/mm2link.urdf';"
         "print(packaged_urdf().is_file(), packaged_scenario().is_file())"
     )
     proc = subprocess.run(

@@ -51,13 +51,16 @@ class Controller(abc.ABC):
         cm = model.coords
         self._nv = model.nv
         self.sliding: list[float] = [float("nan")] * model.nv
-        # Fast path for the common layout: optional planar root first, then 1-dof joints.
+        # Fast path: optional planar root first, then 1-dof and continuous joints in any order.
         self._planar = cm.planar is not None
-        simple = cm.cos_idx.size == (1 if self._planar else 0)
-        if self._planar:
-            simple = simple and cm.planar == (0, 0)
-        self._fast = bool(simple)
+        segments = cm.joint_segments()
+        self._fast = segments is not None
         self._nb = 3 if self._planar else 0
+        # With no continuous joint the arm coordinates are one slice of q; else the segments
+        # give them, and the e entries of the continuous joints are wrapped like the yaw.
+        self._plain_arm = segments is None or all(kind == 0 for kind, _, _ in segments)
+        self._segments = segments or ()
+        self._wrap = [int(z) for z in cm.z_ang if not (self._planar and z == 2)]
         self._cm = cm
         self._base_state: tuple | None = None  # (q, v, c, s, vx, vy, wz) of tracking_error
 
@@ -86,18 +89,31 @@ class Controller(abc.ABC):
             return e.tolist(), (cm.rates(q, v) - np.asarray(zd_ref)).tolist()
         ql = q.tolist()
         vl = v.tolist()
-        if self._nb:
+        nb = self._nb
+        if self._plain_arm:
+            za = ql[4:] if nb else ql
+        else:
+            atan2 = math.atan2
+            za = []
+            for kind, a, b in self._segments:
+                if kind:
+                    za.append(atan2(ql[a + 1], ql[a]))
+                else:
+                    za += ql[a:b]
+        if nb:
             c, s = ql[2], ql[3]
             vx, vy = vl[0], vl[1]
             self._base_state = (q, v, c, s, vx, vy, vl[2])  # reused by inverse_dynamics
             dpsi = (math.atan2(s, c) - z_ref[2] + math.pi) % _TWO_PI - math.pi
             e = [ql[0] - z_ref[0], ql[1] - z_ref[1], dpsi]
-            e += map(_sub, ql[4:], z_ref[3:])
+            e += map(_sub, za, z_ref[3:])
             ed = [c * vx - s * vy - zd_ref[0], s * vx + c * vy - zd_ref[1]]
             ed += map(_sub, vl[2:], zd_ref[2:])
         else:
-            e = list(map(_sub, ql, z_ref))
+            e = list(map(_sub, za, z_ref))
             ed = list(map(_sub, vl, zd_ref))
+        for i in self._wrap:  # continuous joints: compare modulo 2 pi
+            e[i] = (e[i] + math.pi) % _TWO_PI - math.pi
         return e, ed
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:

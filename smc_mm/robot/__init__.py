@@ -1,9 +1,24 @@
-"""Robot-model layer: Pinocchio dynamics and kinematics of a URDF mobile manipulator."""
+"""Robot-model layer: Pinocchio dynamics and kinematics of a URDF mobile manipulator.
+
+``reduction`` locks the joints a task does not control, ``mount`` puts a fixed-base arm on a
+planar base body, ``presets`` names the example-robot-data robots, ``model`` ties them together
+in :class:`RobotModel`.
+"""
 
 from __future__ import annotations
 
 from .coordinates import CoordinateMap, wrap_angle
 from .model import RobotModel
+from .mount import Mount
+from .presets import PRESETS, RobotPreset
 from .variant import ModelVariant
 
-__all__ = ["CoordinateMap", "ModelVariant", "RobotModel", "wrap_angle"]
+__all__ = [
+    "PRESETS",
+    "CoordinateMap",
+    "ModelVariant",
+    "Mount",
+    "RobotModel",
+    "RobotPreset",
+    "wrap_angle",
+]

@@ -113,6 +113,36 @@ class CoordinateMap:
             angular=angular,
         )
 
+    def joint_segments(self) -> tuple[tuple[int, int, int], ...] | None:
+        """The layout after an optional planar root at (0, 0), for per-step float code.
+
+        Returns ``((kind, q_start, q_stop), ...)`` in z order for the joints after the base:
+        kind 0 is a run of 1-dof joints (z = q[q_start:q_stop]), kind 1 one continuous joint
+        (z = atan2(q[q_start + 1], q[q_start])); or ``None`` when the planar root is not the
+        first joint (no float fast path).
+        """
+        start_q = 0
+        if self.planar is not None:
+            if self.planar != (0, 0):
+                return None
+            start_q = 4
+        cont = {int(c) for c in self.cos_idx} - ({2} if self.planar is not None else set())
+        segments: list[tuple[int, int, int]] = []
+        i = start_q
+        run = i
+        while i < self.nq:
+            if i in cont:
+                if run < i:
+                    segments.append((0, run, i))
+                segments.append((1, i, i + 2))
+                i += 2
+                run = i
+            else:
+                i += 1
+        if run < self.nq:
+            segments.append((0, run, self.nq))
+        return tuple(segments)
+
     # -- q, v -> z, zdot -------------------------------------------------------------
     def coordinates(self, q: np.ndarray) -> np.ndarray:
         """Tracked coordinates z [m or rad] of configuration(s) q."""

@@ -7,6 +7,11 @@ base-arm dynamics
 
 with :math:`M` from CRBA, :math:`h` (Coriolis, centrifugal, gravity) from RNEA
 (``nonLinearEffects``) and forward dynamics from ABA, plus the kinematics of one frame.
+
+The model holds the base's coordinates and the *controlled* joints only: every other joint is
+locked (see :mod:`smc_mm.robot.reduction`), and a fixed-base arm can be mounted on a planar
+base body first (:mod:`smc_mm.robot.mount`).  Robots of example-robot-data come by name
+(:meth:`RobotModel.from_name`, presets in :mod:`smc_mm.robot.presets`).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import contextlib
 import os
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +31,8 @@ from ..errors import ConfigError, FrameError, UrdfError
 from ..resources import packaged_reference, packaged_urdf, resolve_packaged
 from .batch_kinematics import batch_frame_positions
 from .coordinates import CoordinateMap
+from .mount import Mount, mounted_urdf
+from .reduction import read_urdf_joints, reduce_model, shorten
 from .variant import ModelVariant
 
 __all__ = ["RobotModel"]
@@ -107,24 +114,44 @@ class RobotModel:
     """A mobile manipulator (or fixed arm) built from a URDF.
 
     Args:
-        urdf: Path of the URDF file (default: the paper's ``mm2link.urdf``).
+        urdf: Path of the URDF file (default: the paper's ``mm2link.urdf``); with ``mount``, the
+            fixed-base arm to mount.
         base: Base kind (``"planar"`` or ``"fixed"``) or a :class:`smc_mm.bases.Base`.
         ee_frame: Name of the end-effector frame.
-        variant: Mass scaling and payload (the true plant versus a nominal model).
+        variant: Mass scaling and payload (the true plant versus a nominal model), applied to
+            the full model before the locked joints are welded.
+        joints: Controlled joint names (their order in the model is the URDF's, not the list's).
+        chain: ``(from_link, to_frame)``: control the movable joints between the two frames.
+        locked: Joint name -> locked value [rad or m] (overrides the posture).
+        posture: Where the other joints are locked: ``"zero"`` (URDF zero clipped into the
+            limits; default), ``"srdf:<state>"`` or a mapping joint name -> value [rad or m].
+        srdf: SRDF file for ``"srdf:<state>"`` postures.
+        mount: A :class:`smc_mm.robot.Mount` (or its mapping): mount the arm ``urdf`` on a
+            box-shaped base body first.
+        name: Preset name this robot was built from (informative; see :meth:`from_name`).
+
+    Without ``joints``/``chain`` every movable joint is controlled except mimic joints and the
+    joints they follow (locked) and the joints named in ``locked``.
 
     Attributes:
-        model: The Pinocchio model.
+        model: The (reduced) Pinocchio model: base root joint plus controlled joints.
+        full_model: The Pinocchio model of the whole URDF (variant applied), nothing locked.
         data: Its preallocated data, reused by every call (not thread-safe; build one
             ``RobotModel`` per worker).
         coords: Maps between (q, v) and the tracked coordinates (see
             :mod:`smc_mm.robot.coordinates`).
         coordinate_names: One name per velocity entry (base coordinates, then joint names).
+        controlled_joints: Controlled joint names in model order.
+        locked_joints: Locked joint -> value [rad or m] (mimic followers included).
         ee_frame_id: Pinocchio index of the end-effector frame.
+        urdf_path: The URDF loaded (the generated one for a mounted arm).
+        source_urdf: The URDF given (the arm's for a mounted arm).
 
     Raises:
         UrdfError: the URDF is missing or malformed.
-        FrameError: ``ee_frame`` is not a frame of the model (the message lists the frames).
-        ConfigError: unknown base kind, unsupported joint, invalid variant.
+        FrameError: ``ee_frame`` or a chain end is not a frame (the message lists frames).
+        ConfigError: unknown base kind, unsupported, unknown, fixed or mimic joint, a value
+            outside the limits, an invalid variant or mount.
     """
 
     def __init__(
@@ -133,17 +160,58 @@ class RobotModel:
         base: str | Base = "planar",
         ee_frame: str = "ee",
         variant: ModelVariant | None = None,
+        *,
+        joints: Sequence[str] | None = None,
+        chain: Sequence[str] | None = None,
+        locked: Mapping[str, float] | None = None,
+        posture: str | Mapping[str, float] | None = None,
+        srdf: str | Path | None = None,
+        mount: Mount | Mapping | None = None,
+        name: str | None = None,
     ) -> None:
-        self.urdf_path = Path(urdf) if urdf is not None else packaged_urdf()
+        self.source_urdf = Path(urdf) if urdf is not None else packaged_urdf()
         self.base = base_from_kind(base) if isinstance(base, str) else base
         self.variant = variant if variant is not None else ModelVariant()
-        self.model = _load_pinocchio_model(self.urdf_path, self.base)
+        if mount is not None and not isinstance(mount, Mount):
+            if not isinstance(mount, Mapping):
+                raise ConfigError(f"mount must be a Mount or a table, got {mount!r}")
+            mount = Mount.from_description(mount)
+        self.mount: Mount | None = mount
+        self.name = name
+        self.srdf = None if srdf is None else Path(srdf)
+        self._options = dict(
+            joints=joints,
+            chain=chain,
+            locked=locked,
+            posture=posture,
+            srdf=srdf,
+            mount=mount,
+            name=name,
+        )
+        self.urdf_path = (
+            mounted_urdf(self.source_urdf, mount) if mount is not None else self.source_urdf
+        )
+        full = _load_pinocchio_model(self.urdf_path, self.base)
         self.ee_frame = ee_frame
-        if not self.model.existFrame(ee_frame):
-            names = [f.name for f in self.model.frames if f.name != "universe"]
-            raise FrameError(f"unknown frame {ee_frame!r}; frames: {', '.join(names)}")
+        if not full.existFrame(ee_frame):
+            names = [f.name for f in full.frames if f.name != "universe"]
+            raise FrameError(f"unknown frame {ee_frame!r}; frames: {shorten(names)}")
+        _apply_variant(full, self.variant, full.getFrameId(ee_frame))
+        self.full_model = full
+        reduction = reduce_model(
+            full,
+            read_urdf_joints(self.urdf_path),
+            joints=joints,
+            chain=chain,
+            locked=locked,
+            posture=posture,
+            srdf=srdf,
+        )
+        self.reduction = reduction
+        self.model = reduction.model
+        self.controlled_joints: tuple[str, ...] = reduction.controlled
+        self.locked_joints: dict[str, float] = dict(reduction.locked)
         self.ee_frame_id = self.model.getFrameId(ee_frame)
-        _apply_variant(self.model, self.variant, self.ee_frame_id)
         self.data = self.model.createData()
         self.coords = CoordinateMap.from_model(self.model)
         names: list[str] = []
@@ -158,14 +226,59 @@ class RobotModel:
         self.coordinate_names: tuple[str, ...] = tuple(names)
 
     # -- construction helpers ----------------------------------------------------------
+    @classmethod
+    def from_name(cls, name: str, **overrides) -> RobotModel:
+        """A robot of example-robot-data by preset name (``"tiago"``, ``"ur5"``, ``"panda"``...).
+
+        Args:
+            name: One of :data:`smc_mm.robot.presets.PRESETS`.
+            **overrides: Constructor keywords that replace the preset's (``base``,
+                ``ee_frame``, ``joints``, ``chain``, ``locked``, ``posture``, ``mount``, ...).
+
+        Raises:
+            ConfigError: unknown name (the message lists the known ones) or keyword.
+        """
+        from .presets import preset
+
+        return cls(**preset(name).kwargs(**overrides))
+
     def with_variant(self, variant: ModelVariant) -> RobotModel:
-        """The same URDF, base and frame with another mass variant (e.g. the true plant)."""
-        return RobotModel(self.urdf_path, self.base, self.ee_frame, variant)
+        """The same robot (URDF, base, frame, joints, locks) with another mass variant."""
+        return RobotModel(self.source_urdf, self.base, self.ee_frame, variant, **self._options)
+
+    @property
+    def posture(self) -> np.ndarray:
+        """Reference configuration (nq,): base neutral, controlled joints at the posture."""
+        return self.reduction.posture.copy()
+
+    def full_configuration(self, q: np.ndarray) -> np.ndarray:
+        """The full model's configuration for q (nq,): locked joints at their values."""
+        full, red = self.full_model, self.model
+        out = self.reduction.q_full.copy()
+        for jid in range(1, red.njoints):
+            j = red.joints[jid]
+            jf = full.joints[full.getJointId(red.names[jid])]
+            out[jf.idx_q : jf.idx_q + jf.nq] = q[j.idx_q : j.idx_q + j.nq]
+        return out
 
     def describe(self) -> dict:
-        """Plain data that rebuilds this model (stored in result files)."""
+        """Plain data that rebuilds this model (stored in result files).
+
+        Keys: ``urdf`` (``package://`` reference or path; the arm's for a mounted arm),
+        ``base``, ``ee_frame``, ``variant``, ``joints`` (controlled, model order), ``locked``
+        (every locked joint but mimic followers -> value), ``posture`` (controlled joint ->
+        posture value), ``mount`` (:meth:`Mount.describe` or ``None``), ``name`` (preset or
+        ``None``).
+        """
+        mimic = self.reduction.mimic
+        q = self.reduction.posture
+        posture = {}
+        for jname in self.controlled_joints:
+            j = self.model.joints[self.model.getJointId(jname)]
+            value = np.arctan2(q[j.idx_q + 1], q[j.idx_q]) if j.nq == 2 else q[j.idx_q]
+            posture[jname] = float(value)
         return {
-            "urdf": packaged_reference(self.urdf_path),
+            "urdf": packaged_reference(self.source_urdf),
             "base": self.base.kind,
             "ee_frame": self.ee_frame,
             "variant": {
@@ -174,13 +287,32 @@ class RobotModel:
                 "payload_mass": self.variant.payload_mass,
                 "payload_radius": self.variant.payload_radius,
             },
+            "joints": list(self.controlled_joints),
+            "locked": {k: v for k, v in self.locked_joints.items() if k not in mimic},
+            "posture": posture,
+            "mount": None if self.mount is None else self.mount.describe(),
+            "name": self.name,
         }
 
     @classmethod
     def from_description(cls, desc: dict) -> RobotModel:
-        """Inverse of :meth:`describe` (``package://smc_mm/...`` URDFs resolve in this install)."""
+        """Inverse of :meth:`describe` (``package://`` URDFs resolve in this install).
+
+        Descriptions written before joints could be locked (no ``joints`` key) rebuild the
+        robot with every joint controlled, as it was.
+        """
         urdf = resolve_packaged(desc["urdf"])
-        return cls(urdf, desc["base"], desc["ee_frame"], ModelVariant(**desc["variant"]))
+        return cls(
+            urdf,
+            desc["base"],
+            desc["ee_frame"],
+            ModelVariant(**desc["variant"]),
+            joints=desc.get("joints"),
+            locked=desc.get("locked") or None,
+            posture=desc.get("posture") or None,
+            mount=desc.get("mount"),
+            name=desc.get("name"),
+        )
 
     # -- sizes and index maps ----------------------------------------------------------
     @property
@@ -243,14 +375,17 @@ class RobotModel:
 
     def _joint_id(self, name: str) -> int:
         if not self.model.existJointName(name):
-            raise ConfigError(f"unknown joint {name!r}; joints: {', '.join(self.model.names[1:])}")
+            known = shorten(self.model.names[1:])
+            if name in self.locked_joints:
+                raise ConfigError(f"joint {name!r} is locked; joints: {known}")
+            raise ConfigError(f"unknown joint {name!r}; joints: {known}")
         return self.model.getJointId(name)
 
     def frame_id(self, name: str) -> int:
         """Index of a frame by name (FrameError listing the frames if unknown)."""
         if not self.model.existFrame(name):
             names = [f.name for f in self.model.frames if f.name != "universe"]
-            raise FrameError(f"unknown frame {name!r}; frames: {', '.join(names)}")
+            raise FrameError(f"unknown frame {name!r}; frames: {shorten(names)}")
         return self.model.getFrameId(name)
 
     # -- manifold ------------------------------------------------------------------------
@@ -334,6 +469,6 @@ class RobotModel:
 
     def __repr__(self) -> str:
         return (
-            f"RobotModel(urdf={str(self.urdf_path)!r}, base={self.base.kind!r}, "
+            f"RobotModel(urdf={str(self.source_urdf)!r}, base={self.base.kind!r}, "
             f"ee_frame={self.ee_frame!r}, nq={self.nq}, nv={self.nv})"
         )
