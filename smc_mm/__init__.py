@@ -4,7 +4,8 @@ Layers, each importing only those below it:
 
 1. plain numpy: :mod:`~smc_mm.switching`, :mod:`~smc_mm.actuators`, :mod:`~smc_mm.trajectories`,
    :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result`;
-2. robot model (Pinocchio): :mod:`~smc_mm.robot`, :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
+2. robot model (Pinocchio): :mod:`~smc_mm.robot` (reduction to the controlled joints, arms
+   mounted on a base, example-robot-data presets), :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`,
    :mod:`~smc_mm.reference`;
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
    :mod:`~smc_mm.simulator`;

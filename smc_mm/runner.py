@@ -45,7 +45,7 @@ def prepare(scenario: Scenario) -> Prepared:
     Raises:
         UrdfError, FrameError, ConfigError, UnreachableError: see the called constructors.
     """
-    plant = RobotModel(scenario.urdf, scenario.base, scenario.ee_frame, scenario.plant)
+    plant = scenario.robot_spec().model(scenario.plant)
     nominal = plant.with_variant(scenario.nominal)
     t = scenario.simulation.time_grid()
     reference = joint_reference(

@@ -28,7 +28,7 @@ from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
-from .robot import read_ik, read_robot
+from .robot import RobotSpec, read_ik, read_robot_spec
 from .simulation import read_metrics, read_simulation
 from .table import Table, jsonable
 
@@ -62,12 +62,21 @@ class Scenario:
     nominal: ModelVariant
     transient: float
     cases: tuple[CaseSpec, ...] = ()
+    robot: RobotSpec | None = None
     source: str = "<dict>"
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
         return {"name": self.name, "source": self.source, **jsonable(self.raw)}
+
+    def robot_spec(self) -> RobotSpec:
+        """The ``[robot]`` section; ``urdf``, ``base`` and ``ee_frame`` win if replaced."""
+        if self.robot is None:
+            return RobotSpec(urdf=self.urdf, base=self.base, ee_frame=self.ee_frame)
+        return dataclasses.replace(
+            self.robot, urdf=self.urdf, base=self.base, ee_frame=self.ee_frame
+        )
 
     def case_list(self) -> tuple[CaseSpec, ...]:
         """The scenario's ``[[cases]]``, or its single controller as one case."""
@@ -91,7 +100,8 @@ def scenario_from_dict(
     top = Table(data, "", source)
     name = top.get("name", str, Path(source).stem)
     description = top.get("description", str, "")
-    urdf, base, ee_frame = read_robot(top.sub("robot"), base_dir)
+    robot = read_robot_spec(top.sub("robot"), base_dir)
+    urdf, base, ee_frame = robot.urdf, robot.base, robot.ee_frame
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
     ik, elbow = read_ik(top.sub("ik"))
@@ -125,6 +135,7 @@ def scenario_from_dict(
         nominal=nominal,
         transient=transient,
         cases=cases,
+        robot=robot,
         source=source,
         raw=data,
     )
