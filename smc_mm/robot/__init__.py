@@ -8,6 +8,7 @@ in :class:`RobotModel`.
 from __future__ import annotations
 
 from .coordinates import CoordinateMap, wrap_angle
+from .limits import JointLimits
 from .model import RobotModel
 from .mount import Mount
 from .presets import PRESETS, RobotPreset
@@ -16,6 +17,7 @@ from .variant import ModelVariant
 __all__ = [
     "PRESETS",
     "CoordinateMap",
+    "JointLimits",
     "ModelVariant",
     "Mount",
     "RobotModel",
