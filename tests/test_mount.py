@@ -23,7 +23,7 @@ ONE_LINK_URDF = f"""<?xml version="1.0"?>
   </link>
   <link name="link">
     <inertial><origin xyz="{R_LINK} 0 0"/><mass value="{M_LINK}"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="{I_LINK}"/></inertial>
+      <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="{I_LINK}"/></inertial>
     <visual><origin xyz="0.15 0 0"/><geometry><box size="0.3 0.04 0.04"/></geometry></visual>
   </link>
   <link name="tip"/>

@@ -27,7 +27,7 @@ ARM_URDF = """<?xml version="1.0"?>
   </link>
   <link name="link_1">
     <inertial><origin xyz="0.15 0.01 0"/><mass value="2"/>
-      <inertia ixx="0.01" ixy="0.002" ixz="0.001" iyy="0.02" iyz="0" izz="0.03"/></inertial>
+      <inertia ixx="0.01" ixy="0.002" ixz="0.001" iyy="0.02" iyz="0" izz="0.025"/></inertial>
   </link>
   <link name="link_2">
     <inertial><origin xyz="0.2 0 0.02"/><mass value="1.5"/>
