@@ -217,6 +217,8 @@ class RobotModel:
         self.locked_joints: dict[str, float] = dict(reduction.locked)
         self.ee_frame_id = self.model.getFrameId(ee_frame)
         self.data = self.model.createData()
+        # Non-holonomic bases (diff_drive) bind their rolling constraint to the model here.
+        self.rolling = self.base.bind(self.model, self.urdf_path)
         self.coords = CoordinateMap.from_model(self.model)
         names: list[str] = []
         for jid in range(1, self.model.njoints):
@@ -272,7 +274,7 @@ class RobotModel:
         ``base``, ``ee_frame``, ``variant``, ``joints`` (controlled, model order), ``locked``
         (every locked joint but mimic followers -> value), ``posture`` (controlled joint ->
         posture value), ``mount`` (:meth:`Mount.describe` or ``None``), ``name`` (preset or
-        ``None``).
+        ``None``), ``base_options`` (for a base kind with options).
         """
         mimic = self.reduction.mimic
         q = self.reduction.posture
@@ -281,7 +283,7 @@ class RobotModel:
             j = self.model.joints[self.model.getJointId(jname)]
             value = np.arctan2(q[j.idx_q + 1], q[j.idx_q]) if j.nq == 2 else q[j.idx_q]
             posture[jname] = float(value)
-        return {
+        out = {
             "urdf": packaged_reference(self.source_urdf),
             "base": self.base.kind,
             "ee_frame": self.ee_frame,
@@ -297,6 +299,9 @@ class RobotModel:
             "mount": None if self.mount is None else self.mount.describe(),
             "name": self.name,
         }
+        if self.base.options():
+            out["base_options"] = self.base.options()
+        return out
 
     @classmethod
     def from_description(cls, desc: dict) -> RobotModel:
@@ -306,9 +311,10 @@ class RobotModel:
         robot with every joint controlled, as it was.
         """
         urdf = resolve_packaged(desc["urdf"])
+        base = base_from_kind(desc["base"], desc.get("base_options"))
         return cls(
             urdf,
-            desc["base"],
+            base,
             desc["ee_frame"],
             ModelVariant(**desc["variant"]),
             joints=desc.get("joints"),
@@ -341,8 +347,9 @@ class RobotModel:
 
     @property
     def arm_joint_names(self) -> tuple[str, ...]:
-        """Names of the non-root joints (the arm's actuated joints)."""
-        return tuple(n for n in self.model.names[1:] if n != "root_joint")
+        """Names of the non-root joints (the arm's; a diff-drive base's wheels are not)."""
+        wheels = self.base.wheel_joints
+        return tuple(n for n in self.model.names[1:] if n != "root_joint" and n not in wheels)
 
     @property
     def base_v_index(self) -> np.ndarray:
@@ -351,8 +358,16 @@ class RobotModel:
 
     @property
     def arm_v_index(self) -> np.ndarray:
-        """V indices of the arm joints."""
+        """V indices of the arm joints (without a diff-drive base's wheels)."""
+        if self.rolling is not None:
+            wheels = set(self.rolling.wheel_v)
+            return np.array([i for i in range(self.base.nv, self.nv) if i not in wheels], np.intp)
         return np.arange(self.base.nv, self.nv, dtype=np.intp)
+
+    @property
+    def wheel_v_index(self) -> np.ndarray:
+        """V indices of the (right, left) wheels of a diff-drive base (empty otherwise)."""
+        return np.array(self.rolling.wheel_v if self.rolling is not None else (), np.intp)
 
     def joint_q_index(self, name: str) -> int:
         """First q index of a joint."""
@@ -364,7 +379,13 @@ class RobotModel:
 
     @property
     def actuated_v_index(self) -> np.ndarray:
-        """Indices into v driven by actuators (all of them for a holonomic or fixed base)."""
+        """Indices into v driven by actuators.
+
+        All of them for a holonomic or fixed base; the wheels and the arm for a diff-drive
+        base, whose planar root is unactuated.
+        """
+        if self.rolling is not None:
+            return self.rolling.reduced_index.copy()
         return np.arange(self.nv, dtype=np.intp)
 
     def index_map(self) -> dict[str, tuple[slice, slice]]:
