@@ -189,3 +189,17 @@ def test_readme_real_robots_example_prints_its_sizes(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.split() == ["11", "10", "8"]
+
+
+def test_a_diff_drive_base_controls_tiagos_wheels():
+    """TIAGo on a diff_drive base: its wheel joints join the controlled joints, continuous."""
+    from smc_mm.bases import base_from_kind
+
+    base = base_from_kind(
+        "diff_drive",
+        {"left_wheel_joint": "wheel_left_joint", "right_wheel_joint": "wheel_right_joint"},
+    )
+    robot = RobotModel.from_name("tiago", base=base)
+    assert robot.controlled_joints[-2:] == ("wheel_left_joint", "wheel_right_joint")
+    assert (robot.nq, robot.nv) == (4 + 8 + 4, 3 + 8 + 2)
+    assert robot.rolling is not None

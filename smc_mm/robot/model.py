@@ -134,7 +134,8 @@ class RobotModel:
         name: Preset name this robot was built from (informative; see :meth:`from_name`).
 
     Without ``joints``/``chain`` every movable joint is controlled except mimic joints and the
-    joints they follow (locked) and the joints named in ``locked``.
+    joints they follow (locked) and the joints named in ``locked``.  The wheel joints of a
+    ``diff_drive`` base are always controlled.
 
     Attributes:
         model: The (reduced) Pinocchio model: base root joint plus controlled joints.
@@ -210,6 +211,7 @@ class RobotModel:
             locked=locked,
             posture=posture,
             srdf=srdf,
+            also=[v for k, v in self.base.options().items() if k.endswith("_wheel_joint")],
         )
         self.reduction = reduction
         self.model = reduction.model

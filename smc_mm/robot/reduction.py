@@ -238,6 +238,7 @@ def reduce_model(
     locked: Mapping[str, float] | None = None,
     posture: str | Mapping[str, float] | None = None,
     srdf: str | Path | None = None,
+    also: Sequence[str] = (),
 ) -> Reduction:
     """Keep the controlled joints of ``model`` and lock the others (see the module docs).
 
@@ -249,6 +250,7 @@ def reduce_model(
         locked: Joint name -> locked value [rad or m], overriding the posture.
         posture: ``"zero"``, ``"srdf:<state>"`` or a mapping joint name -> value.
         srdf: SRDF file for ``"srdf:<state>"``.
+        also: Joints controlled whatever the selection says (a diff-drive base's wheels).
 
     Raises:
         ConfigError: unknown, fixed, mimic or doubly-specified joint; value outside the limits;
@@ -281,6 +283,11 @@ def reduce_model(
         skip = set(mimic) | leaders | locked_names
         wanted = [n for n in movable if n not in skip]
         what = None
+    for n in also:
+        if n not in movable:
+            raise _unknown_joint(n, model, urdf_joints, "base")
+        if n not in wanted:
+            wanted.append(n)
     if what is not None:
         for n in wanted:
             if n in mimic:

@@ -7,7 +7,8 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 (the paper's four cases are such a list).  Unknown keys are errors naming the key's path.
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
-Each section has its own reader module beside this one (:mod:`.robot`, :mod:`.paths`,
+Each section has its own reader module beside this one (:mod:`.robot` with
+:mod:`.diff_drive` for a differential-drive base's keys, :mod:`.paths`,
 :mod:`.controller`, :mod:`.plant`, :mod:`.simulation`, :mod:`.robustness`), all built on
 :class:`.table.Table`.
 """
@@ -29,6 +30,7 @@ from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
 from ..trajectories import CirclePath, StraightLinePath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
+from .diff_drive import read_diff_drive
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
 from .robot import RobotSpec, read_ik, read_robot_spec
@@ -71,6 +73,7 @@ class Scenario:
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
     disturbance: Disturbance | None = None
     noise: MeasurementNoise | None = None
+    base_options: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
@@ -79,9 +82,18 @@ class Scenario:
     def robot_spec(self) -> RobotSpec:
         """The ``[robot]`` section; ``urdf``, ``base`` and ``ee_frame`` win if replaced."""
         if self.robot is None:
-            return RobotSpec(urdf=self.urdf, base=self.base, ee_frame=self.ee_frame)
+            return RobotSpec(
+                urdf=self.urdf,
+                base=self.base,
+                ee_frame=self.ee_frame,
+                base_options=dict(self.base_options),
+            )
         return dataclasses.replace(
-            self.robot, urdf=self.urdf, base=self.base, ee_frame=self.ee_frame
+            self.robot,
+            urdf=self.urdf,
+            base=self.base,
+            ee_frame=self.ee_frame,
+            base_options=dict(self.base_options),
         )
 
     def case_list(self) -> tuple[CaseSpec, ...]:
@@ -107,7 +119,9 @@ def scenario_from_dict(
     top = Table(data, "", source)
     name = top.get("name", str, Path(source).stem)
     description = top.get("description", str, "")
-    robot = read_robot_spec(top.sub("robot"), base_dir)
+    rob = top.sub("robot")
+    base_options = read_diff_drive(rob)  # wheels, radius, track, tracking gains
+    robot = read_robot_spec(rob, base_dir)
     urdf, base, ee_frame = robot.urdf, robot.base, robot.ee_frame
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
@@ -149,6 +163,7 @@ def scenario_from_dict(
         raw=data,
         disturbance=disturbance,
         noise=noise,
+        base_options=base_options,
     )
 
 

@@ -27,7 +27,9 @@ import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from ..bases import base_from_kind
 from ..errors import ConfigError
 from ..resources import resolve_packaged
 from ..robot import ModelVariant, Mount, RobotModel
@@ -56,6 +58,7 @@ class RobotSpec:
         posture: ``"zero"``, ``"srdf:<state>"`` or a table, or ``None`` (zero).
         srdf: SRDF file, or ``None``.
         mount: The base body for a fixed-base arm, or ``None``.
+        base_options: Options of the base kind (``diff_drive``: wheels, radius, track, ...).
     """
 
     urdf: Path
@@ -68,12 +71,13 @@ class RobotSpec:
     posture: str | Mapping[str, float] | None = field(default=None, hash=False)
     srdf: Path | None = None
     mount: Mount | None = None
+    base_options: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def model(self, variant: ModelVariant | None = None) -> RobotModel:
         """Build the robot (with a plant or nominal mass variant)."""
         return RobotModel(
             self.urdf,
-            self.base,
+            base_from_kind(self.base, dict(self.base_options) or None),
             self.ee_frame,
             variant,
             joints=None if self.joints is None else list(self.joints),
