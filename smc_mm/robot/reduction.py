@@ -283,10 +283,8 @@ def reduce_model(
         skip = set(mimic) | leaders | locked_names
         wanted = [n for n in movable if n not in skip]
         what = None
-    for n in also:
-        if n not in movable:
-            raise _unknown_joint(n, model, urdf_joints, "base")
-        if n not in wanted:
+    for n in also:  # an unknown name is left to the base, which reports it in its own terms
+        if n in movable and n not in wanted:
             wanted.append(n)
     if what is not None:
         for n in wanted:
