@@ -8,7 +8,7 @@ metrics window.  Optional ``[[cases]]`` tables run the same scenario with other 
 See ``smc_mm/scenarios/paper.toml`` for a commented example of every section.
 
 Each section has its own reader module beside this one (:mod:`.robot` with
-:mod:`.diff_drive` for a differential-drive base's keys, :mod:`.paths`,
+:mod:`.diff_drive` for a differential-drive base's keys, :mod:`.ik`, :mod:`.paths`,
 :mod:`.controller`, :mod:`.plant`, :mod:`.simulation`, :mod:`.robustness`), all built on
 :class:`.table.Table`.
 """
@@ -25,15 +25,17 @@ from typing import Any
 from .._validate import check_path
 from ..actuators import TorqueSpeedLimit, UrdfLimit
 from ..errors import ScenarioFileError
+from ..ik import IKOptions
 from ..robot import ModelVariant
 from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
-from ..trajectories import CirclePath, StraightLinePath
+from ..trajectories import EndEffectorPath
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .diff_drive import read_diff_drive
+from .ik import read_ik
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
-from .robot import RobotSpec, read_ik, read_robot_spec
+from .robot import RobotSpec, read_robot_spec
 from .robustness import read_disturbance, read_noise
 from .simulation import read_metrics, read_simulation
 from .table import Table, check_depth, check_toml_depth, jsonable
@@ -55,8 +57,8 @@ class Scenario:
     urdf: Path
     base: str
     ee_frame: str
-    base_path: StraightLinePath | None
-    ee_path: CirclePath
+    base_path: Any  # StraightLinePath | ArcPath | WaypointPath | None (scenario.paths)
+    ee_path: EndEffectorPath
     ik: str
     elbow: str
     controller: ControllerSpec
@@ -70,6 +72,7 @@ class Scenario:
     cases: tuple[CaseSpec, ...] = ()
     robot: RobotSpec | None = None
     source: str = "<dict>"
+    ik_options: IKOptions = field(default_factory=IKOptions)
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
     disturbance: Disturbance | None = None
     noise: MeasurementNoise | None = None
@@ -125,7 +128,7 @@ def scenario_from_dict(
     urdf, base, ee_frame = robot.urdf, robot.base, robot.ee_frame
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
-    ik, elbow = read_ik(top.sub("ik"))
+    ik, elbow, ik_options = read_ik(top.sub("ik"))
     ct = top.sub("controller")
     controller = read_controller(ct, None)
     ct.finish()
@@ -160,6 +163,7 @@ def scenario_from_dict(
         cases=cases,
         robot=robot,
         source=source,
+        ik_options=ik_options,
         raw=data,
         disturbance=disturbance,
         noise=noise,

@@ -36,9 +36,7 @@ from ..robot import ModelVariant, Mount, RobotModel
 from ..robot.presets import preset
 from .table import Table
 
-__all__ = ["IK_METHODS", "RobotSpec", "read_ik", "read_robot", "read_robot_spec"]
-
-IK_METHODS = ("analytic", "auto", "pinocchio")
+__all__ = ["RobotSpec", "read_robot", "read_robot_spec"]
 
 _PAPER_URDF = "package://smc_mm/urdf/mm2link.urdf"
 
@@ -186,15 +184,3 @@ def read_robot(rob: Table, base_dir: Path | None) -> tuple[Path, str, str]:
     """(URDF path, base kind, end-effector frame) of the ``[robot]`` section."""
     spec = read_robot_spec(rob, base_dir)
     return spec.urdf, spec.base, spec.ee_frame
-
-
-def read_ik(ikt: Table) -> tuple[str, str]:
-    """(IK method, elbow branch of the analytic 2R solution)."""
-    from ..errors import ConfigError
-
-    ik = ikt.get("method", str, "auto")
-    if ik not in IK_METHODS:
-        raise ConfigError(f"{ikt.source}: ik.method {ik!r} unknown; valid: {', '.join(IK_METHODS)}")
-    elbow = ikt.get("elbow", str, "up")
-    ikt.finish()
-    return ik, elbow
