@@ -210,9 +210,12 @@ def test_limit_that_stops_the_arm_is_named():
         ik.solve(ee, None, np.zeros(1))
 
 
-def test_bounds_come_from_the_urdf():
+def test_bounds_come_from_the_urdf(tmp_path):
     """joint_bounds reads the URDF limits by idx_q and shrinks them by the margin."""
-    robot = _robot(PANDA, "fixed", "panda_hand")
+    # Fingers controlled: a copy without the mimic rule (smc_mm locks mimic joints and leaders).
+    no_mimic = tmp_path / "panda.urdf"
+    no_mimic.write_text(PANDA.read_text().replace('<mimic joint="panda_finger_joint1"/>', ""))
+    robot = _robot(no_mimic, "fixed", "panda_hand")
     b = joint_bounds(robot, 0.05)
     assert b.names[:7] == tuple(f"panda_joint{i}" for i in range(1, 8))
     assert b.lower[3] == pytest.approx(-3.0718) and b.upper[3] == pytest.approx(-0.0698)
