@@ -47,6 +47,7 @@ from .errors import (
     UrdfError,
     ViewerError,
 )
+from .ik import IKOptions
 from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -55,7 +56,16 @@ from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
-from .trajectories import CirclePath, PathSample, StraightLinePath
+from .trajectories import (
+    ArcPath,
+    CirclePath,
+    FigureEightPath,
+    LineSegmentPath,
+    PathSample,
+    SplinePath,
+    StraightLinePath,
+    WaypointPath,
+)
 
 __version__ = "0.1.0"
 
@@ -63,6 +73,7 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "ArcPath",
     "ArgumentTypeError",
     "BatchCase",
     "CirclePath",
@@ -70,8 +81,11 @@ __all__ = [
     "ConfigError",
     "Controller",
     "Disturbance",
+    "FigureEightPath",
     "FrameError",
+    "IKOptions",
     "JointReference",
+    "LineSegmentPath",
     "MeasurementNoise",
     "ModelVariant",
     "OutputFolderError",
@@ -87,12 +101,14 @@ __all__ = [
     "SlidingModeController",
     "SmcGains",
     "SmcMmError",
+    "SplinePath",
     "StraightLinePath",
     "TorqueSpeedLimit",
     "TrackingMetrics",
     "UnreachableError",
     "UrdfError",
     "ViewerError",
+    "WaypointPath",
     "__version__",
     "compute_metrics",
     "initial_state",
