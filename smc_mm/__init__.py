@@ -9,8 +9,9 @@ Layers, each importing only those below it:
    :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result` with :mod:`~smc_mm.result_checks` (on load it
    rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it),
    :mod:`~smc_mm.robustness`;
-2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics),
-   :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
+2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics;
+   ``reduction`` to the controlled joints, ``mount`` for arms on a base, ``presets`` of
+   example-robot-data), :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
    (with :mod:`~smc_mm.reference_inputs`);
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
    :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`), and beside it the batched

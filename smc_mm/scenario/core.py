@@ -36,7 +36,7 @@ from .ik import read_ik
 from .paths import read_base_path, read_ee_path
 from .payload import PayloadSpec, read_payload
 from .plant import read_actuators, read_initial, read_variant
-from .robot import read_robot
+from .robot import RobotSpec, read_robot_spec
 from .robustness import read_disturbance, read_noise
 from .simulation import read_metrics, read_simulation
 from .sweep import SweepSpec, read_sweep
@@ -75,6 +75,7 @@ class Scenario:
     sweep: SweepSpec | None = None
     payload: PayloadSpec | None = None
     base_dir: Path | None = None
+    robot: RobotSpec | None = None
     source: str = "<dict>"
     ik_options: IKOptions = field(default_factory=IKOptions)
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
@@ -85,6 +86,23 @@ class Scenario:
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
         return {"name": self.name, "source": self.source, **jsonable(self.raw)}
+
+    def robot_spec(self) -> RobotSpec:
+        """The ``[robot]`` section; ``urdf``, ``base`` and ``ee_frame`` win if replaced."""
+        if self.robot is None:
+            return RobotSpec(
+                urdf=self.urdf,
+                base=self.base,
+                ee_frame=self.ee_frame,
+                base_options=dict(self.base_options),
+            )
+        return dataclasses.replace(
+            self.robot,
+            urdf=self.urdf,
+            base=self.base,
+            ee_frame=self.ee_frame,
+            base_options=dict(self.base_options),
+        )
 
     def case_list(self) -> tuple[CaseSpec, ...]:
         """The scenario's ``[[cases]]``, or its single controller as one case."""
@@ -111,7 +129,8 @@ def scenario_from_dict(
     description = top.get("description", str, "")
     rob = top.sub("robot")
     base_options = read_diff_drive(rob)  # wheels, radius, track, tracking gains
-    urdf, base, ee_frame = read_robot(rob, base_dir)
+    robot = read_robot_spec(rob, base_dir)
+    urdf, base, ee_frame = robot.urdf, robot.base, robot.ee_frame
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
     ik, elbow, ik_options = read_ik(top.sub("ik"))
@@ -152,6 +171,7 @@ def scenario_from_dict(
         sweep=sweep,
         payload=payload,
         base_dir=base_dir,
+        robot=robot,
         source=source,
         ik_options=ik_options,
         raw=data,
