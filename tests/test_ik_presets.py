@@ -1,0 +1,61 @@
+"""The constrained IK on the robot presets (TIAGo, UR5, Panda by name): exact and consistent."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from smc_mm.ik import IKOptions, joint_bounds
+from smc_mm.reference import joint_reference
+from smc_mm.robot import RobotModel
+from smc_mm.trajectories import ArcPath, CirclePath, FigureEightPath, StraightLinePath
+
+DT = 1e-3
+CASES = {
+    "tiago": (
+        ArcPath(radius=2.0, speed=0.1),
+        CirclePath((0.7, -0.1, 0.8), 0.1, 4.0, plane="xz"),
+        IKOptions(),
+    ),
+    "ur5": (
+        StraightLinePath(speed=0.1),
+        FigureEightPath((0.5, 0.0, 0.4), 0.15, 0.1, 4.0, normal=(1.0, 1.0, 1.0)),
+        IKOptions(),
+    ),
+    "panda": (
+        StraightLinePath(speed=0.1),
+        CirclePath((0.55, 0.0, 0.45), 0.15, 4.0, normal=(1.0, 0.0, 1.0)),
+        IKOptions(orientation="initial"),
+    ),
+}
+
+
+@functools.cache
+def _solved(name: str):
+    robot = RobotModel.from_name(name)
+    base_path, ee_path, options = CASES[name]
+    t = np.arange(0.0, 1.0 + DT / 2, DT)
+    return robot, options, joint_reference(robot, t, base_path, ee_path, options=options)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_preset_reference_is_exact_inside_limits_and_consistent(name):
+    """FK = target (< 1e-8 m), inside the URDF limits less the margin, rates = derivatives."""
+    robot, options, ref = _solved(name)
+    assert ref.ik == "pinocchio"
+    fk = robot.frame_positions(robot.coords.configuration(ref.z))
+    assert np.max(np.linalg.norm(fk - ref.ee.p, axis=1)) < 1e-8
+    b = joint_bounds(robot, options.margin)
+    arm = ref.z[:, robot.base.nv :]
+    assert np.all(arm > b.inner_lower) and np.all(arm < b.inner_upper)
+    for x, xd in ((ref.z, ref.zd), (ref.zd, ref.zdd)):
+        cd = (x[2:] - x[:-2]) / (2 * DT)
+        assert np.max(np.abs(cd - xd[1:-1])) / np.max(np.abs(xd)) < 1e-5
+
+
+def test_preset_posture_is_the_rest_posture():
+    """At the first sample the UR5 keeps its preset posture's elbow-up shape (elbow > 0)."""
+    robot, _, ref = _solved("ur5")
+    assert ref.z[0, robot.base.nv + 2] > 0.5
