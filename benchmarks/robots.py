@@ -8,8 +8,8 @@ reference (the base along x at 0.1 m/s, every joint a 0.1 rad sine around its pr
 so the timing does not depend on any inverse kinematics.  Each timed run is one whole
 ``simulate()`` call (controller + plant + result assembly) on a fresh controller; the numbers
 are medians over N runs, per control step, of the whole call and of its control loop alone.
-All robots are measured in this one process, one after the other, so the ratios compare like
-with like.
+All robots are measured in this one process, in turns (one run of each per round), so the
+ratios compare like with like on a shared machine.
 
 Robots: the paper's 2-link arm on its planar base (5 coordinates); TIAGo reduced to its base,
 torso and 7 arm joints (11), and TIAGo with every joint kept (for comparison: hands, head and
@@ -71,21 +71,41 @@ def sine_reference(robot: RobotModel, config: SimulationConfig) -> JointReferenc
     return JointReference(t, z, zd, zdd, PathSample(zero, zero, zero), PathSample(zero, zero, zero))
 
 
-def time_robot(name: str, repeat: int, duration: float) -> tuple[int, float, float]:
-    """(nv, median us per control step of simulate(), of its control loop alone) of a robot."""
+def prepared(name: str, duration: float):
+    """(robot, reference, limits, config) of one benchmark row, built before any timing."""
     robot = build(name)
     config = SimulationConfig(duration=duration)
-    ref = sine_reference(robot, config)
-    limits = ActuatorLimits.from_urdf(robot)
-    gains = SmcGains(50.0, 10.0, 0.05, "arctan")
-    runs, loops = [], []
+    return robot, sine_reference(robot, config), ActuatorLimits.from_urdf(robot), config
+
+
+def time_once(robot, ref, limits, config) -> tuple[float, float]:
+    """Seconds per control step of one simulate() call, and of its control loop alone."""
+    controller = SlidingModeController(robot, SmcGains(50.0, 10.0, 0.05, "arctan"))
+    t0 = time.perf_counter()
+    result = simulate(robot, controller, ref, limits, config)
+    n = len(result.t)
+    return (time.perf_counter() - t0) / n, result.metadata["timing"]["loop_s"] / n
+
+
+def time_robots(names, repeat: int, duration: float) -> dict[str, tuple[int, float, float]]:
+    """Name -> (nv, median us/step of simulate(), of its loop), the robots taken in turns.
+
+    Round-robin (every robot once per round, ``repeat`` rounds) so a change in the load of a
+    shared machine hits every robot alike.
+    """
+    setups = {name: prepared(name, duration) for name in names}
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
     for _ in range(repeat):
-        controller = SlidingModeController(robot, gains)
-        t0 = time.perf_counter()
-        result = simulate(robot, controller, ref, limits, config)
-        runs.append((time.perf_counter() - t0) / len(result.t))
-        loops.append(result.metadata["timing"]["loop_s"] / len(result.t))
-    return robot.nv, 1e6 * statistics.median(runs), 1e6 * statistics.median(loops)
+        for name, setup in setups.items():
+            times[name].append(time_once(*setup))
+    return {
+        name: (
+            setups[name][0].nv,
+            1e6 * statistics.median(t for t, _ in runs),
+            1e6 * statistics.median(loop for _, loop in runs),
+        )
+        for name, runs in times.items()
+    }
 
 
 ROBOTS = ("paper", "tiago", "ur5", "panda", "tiago (all joints)")
@@ -94,10 +114,10 @@ ROBOTS = ("paper", "tiago", "ur5", "panda", "tiago (all joints)")
 def main() -> None:
     """Time every robot and print the table, the ratios and the fit against nv."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=7, help="timed runs per robot (median)")
+    parser.add_argument("--repeat", type=int, default=9, help="timed runs per robot (median)")
     parser.add_argument("--duration", type=float, default=2.0, help="simulated seconds per run")
     args = parser.parse_args()
-    rows = {name: time_robot(name, args.repeat, args.duration) for name in ROBOTS}
+    rows = time_robots(ROBOTS, args.repeat, args.duration)
     paper = rows["paper"][1]
     steps = int(round(args.duration * 1000)) + 1
     print(f"{steps} control steps at 1 kHz per run, median of {args.repeat} runs per robot")
