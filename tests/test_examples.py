@@ -25,6 +25,8 @@ PROMISED = {
     "custom_scenario.py": ["result.npz", *CASE_FIGURES],
     "robustness.py": ["robustness.png"],
     "diff_drive.py": ["result.npz", "replay.html", *CASE_FIGURES],
+    "real_robots.py": ["panda/metrics.json", "panda/summary.png"]
+    + [f"panda/01_lambda30_k10/{f}" for f in ("result.npz", "replay.html", *CASE_FIGURES)],
 }
 # The example scenario files, and whether their run also writes the HTML replays.
 TOML_REPLAY = {
@@ -32,6 +34,8 @@ TOML_REPLAY = {
     "fixed_arm.toml": False,
     "paper_diffdrive_scurve.toml": True,
 }
+# The robot scenario files (TIAGo, UR5, Panda): run short by tests/test_robot_examples.py.
+ROBOT_TOMLS = ("panda_tilted_circle.toml", "tiago_arc.toml", "ur5_figure_eight.toml")
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -41,7 +45,7 @@ def test_every_example_is_listed():
     scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
     tomls = sorted(p.name for p in EXAMPLES.glob("*.toml"))
     assert scripts == sorted(PROMISED)
-    assert tomls == sorted(TOML_REPLAY)
+    assert tomls == sorted([*TOML_REPLAY, *ROBOT_TOMLS])
     readme = (EXAMPLES / "README.md").read_text(encoding="utf-8")
     for name in scripts + tomls:
         assert f"`{name}`" in readme, name
@@ -83,7 +87,7 @@ def test_example_script_runs(name, tmp_path):
     assert not list(out.rglob("*.tmp*"))
 
 
-@pytest.mark.parametrize("name", sorted(TOML_REPLAY))
+@pytest.mark.parametrize("name", sorted([*TOML_REPLAY, *ROBOT_TOMLS]))
 def test_example_scenario_is_documented(name):
     """The file starts with a comment block, loads, and has a description."""
     path = EXAMPLES / name
