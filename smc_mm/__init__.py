@@ -10,9 +10,11 @@ Layers, each importing only those below it:
    rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it),
    :mod:`~smc_mm.robustness`;
 2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics),
-   :mod:`~smc_mm.bases`, :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
+   :mod:`~smc_mm.bases` (the diff-drive projection and Kanayama's law among them),
+   :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
    (with :mod:`~smc_mm.reference_inputs`);
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
+   :mod:`~smc_mm.rolling_plant` (the diff-drive plant),
    :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`), and beside it the batched
    lockstep engine :mod:`~smc_mm.batch` (its vectorised lanes in :mod:`~smc_mm.batch_lanes`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
