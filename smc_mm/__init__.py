@@ -9,9 +9,10 @@ Layers, each importing only those below it:
    :mod:`~smc_mm.metrics`, :mod:`~smc_mm.result` with :mod:`~smc_mm.result_checks` (on load it
    rebuilds the result's robot, a lazy import of layer 2, to check the arrays against it),
    :mod:`~smc_mm.robustness`;
-2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics),
-   :mod:`~smc_mm.bases` (the diff-drive projection and Kanayama's law among them),
-   :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
+2. robot model (Pinocchio): :mod:`~smc_mm.robot` (with ``robot.checks``: URDF physics;
+   ``reduction`` to the controlled joints, ``mount`` for arms on a base, ``presets`` of
+   example-robot-data), :mod:`~smc_mm.bases` (the diff-drive projection and Kanayama's law
+   among them), :mod:`~smc_mm.ik`, :mod:`~smc_mm.reference`
    (with :mod:`~smc_mm.reference_inputs`);
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
    :mod:`~smc_mm.rolling_plant` (the diff-drive plant),
@@ -48,6 +49,7 @@ from .errors import (
     UrdfError,
     ViewerError,
 )
+from .ik import IKOptions
 from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -56,7 +58,16 @@ from .robustness import Disturbance, MeasurementNoise
 from .scenario import Scenario, load_scenario
 from .simulator import SimulationConfig, initial_state, simulate
 from .switching import SWITCHING_FUNCTIONS, switching_function
-from .trajectories import CirclePath, PathSample, StraightLinePath
+from .trajectories import (
+    ArcPath,
+    CirclePath,
+    FigureEightPath,
+    LineSegmentPath,
+    PathSample,
+    SplinePath,
+    StraightLinePath,
+    WaypointPath,
+)
 
 __version__ = "0.1.0"
 
@@ -64,6 +75,7 @@ __all__ = [
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "ArcPath",
     "ArgumentTypeError",
     "BatchCase",
     "CirclePath",
@@ -71,8 +83,11 @@ __all__ = [
     "ConfigError",
     "Controller",
     "Disturbance",
+    "FigureEightPath",
     "FrameError",
+    "IKOptions",
     "JointReference",
+    "LineSegmentPath",
     "MeasurementNoise",
     "ModelVariant",
     "OutputFolderError",
@@ -88,12 +103,14 @@ __all__ = [
     "SlidingModeController",
     "SmcGains",
     "SmcMmError",
+    "SplinePath",
     "StraightLinePath",
     "TorqueSpeedLimit",
     "TrackingMetrics",
     "UnreachableError",
     "UrdfError",
     "ViewerError",
+    "WaypointPath",
     "__version__",
     "compute_metrics",
     "initial_state",

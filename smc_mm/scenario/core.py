@@ -35,7 +35,7 @@ from .diff_drive import read_diff_drive
 from .ik import read_ik
 from .paths import read_base_path, read_ee_path
 from .plant import read_actuators, read_initial, read_variant
-from .robot import read_robot
+from .robot import RobotSpec, read_robot_spec
 from .robustness import read_disturbance, read_noise
 from .simulation import read_metrics, read_simulation
 from .table import Table, check_depth, check_toml_depth, jsonable
@@ -70,6 +70,7 @@ class Scenario:
     nominal: ModelVariant
     transient: float
     cases: tuple[CaseSpec, ...] = ()
+    robot: RobotSpec | None = None
     source: str = "<dict>"
     ik_options: IKOptions = field(default_factory=IKOptions)
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False, repr=False)
@@ -80,6 +81,23 @@ class Scenario:
     def describe(self) -> dict:
         """Plain data of the scenario as it was read (for metrics.json and result files)."""
         return {"name": self.name, "source": self.source, **jsonable(self.raw)}
+
+    def robot_spec(self) -> RobotSpec:
+        """The ``[robot]`` section; ``urdf``, ``base`` and ``ee_frame`` win if replaced."""
+        if self.robot is None:
+            return RobotSpec(
+                urdf=self.urdf,
+                base=self.base,
+                ee_frame=self.ee_frame,
+                base_options=dict(self.base_options),
+            )
+        return dataclasses.replace(
+            self.robot,
+            urdf=self.urdf,
+            base=self.base,
+            ee_frame=self.ee_frame,
+            base_options=dict(self.base_options),
+        )
 
     def case_list(self) -> tuple[CaseSpec, ...]:
         """The scenario's ``[[cases]]``, or its single controller as one case."""
@@ -106,7 +124,8 @@ def scenario_from_dict(
     description = top.get("description", str, "")
     rob = top.sub("robot")
     base_options = read_diff_drive(rob)  # wheels, radius, track, tracking gains
-    urdf, base, ee_frame = read_robot(rob, base_dir)
+    robot = read_robot_spec(rob, base_dir)
+    urdf, base, ee_frame = robot.urdf, robot.base, robot.ee_frame
     base_path = read_base_path(top.sub("base_path"), base)
     ee_path = read_ee_path(top.sub("ee_path", required=True), base)
     ik, elbow, ik_options = read_ik(top.sub("ik"))
@@ -142,6 +161,7 @@ def scenario_from_dict(
         nominal=nominal,
         transient=transient,
         cases=cases,
+        robot=robot,
         source=source,
         ik_options=ik_options,
         raw=data,
