@@ -31,6 +31,7 @@ TOML_REPLAY = {
     "fast_circle.toml": True,
     "fixed_arm.toml": False,
     "paper_diffdrive_scurve.toml": True,
+    "tiago_diffdrive_arc.toml": False,
 }
 
 PNG = b"\x89PNG\r\n\x1a\n"
