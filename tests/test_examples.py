@@ -33,6 +33,7 @@ TOML_REPLAY = {
     "fast_circle.toml": True,
     "fixed_arm.toml": False,
     "paper_diffdrive_scurve.toml": True,
+    "tiago_diffdrive_arc.toml": False,
 }
 # The example sweep files (run by `smc-mm sweep`) and the figures each run writes.
 SWEEP_TOMLS = {
