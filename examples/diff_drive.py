@@ -20,7 +20,7 @@ from smc_mm import (
 )
 from smc_mm.plotting import plot_case, save_figures
 from smc_mm.resources import packaged_urdf
-from smc_mm.trajectories import BaseArcPath
+from smc_mm.trajectories import ArcPath
 from smc_mm.viewer import write_html_replay
 
 parser = argparse.ArgumentParser(description=__doc__)
@@ -33,7 +33,7 @@ print("wheels:", robot.rolling.describe(), "coordinates:", ", ".join(robot.coord
 
 # 2. The axle midpoint drives a 1 m circle arc at 0.15 m/s; the ee draws the paper's circle.
 config = SimulationConfig(duration=6.0)
-base_path = BaseArcPath(center=(0.0, 1.0), radius=1.0, speed=0.15)
+base_path = ArcPath(center=(0.0, 1.0), radius=1.0, speed=0.15)
 ee_path = CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0)
 reference = joint_reference(robot, config.time_grid(), base_path, ee_path)
 

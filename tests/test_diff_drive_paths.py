@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from smc_mm.errors import ConfigError
-from smc_mm.trajectories import BaseArcPath, SCurvePath
+from smc_mm.trajectories import ArcPath, SCurvePath
 
 H = 1e-5
 T = np.linspace(0.05, 9.95, 397)
 PATHS = (
-    BaseArcPath(center=(0.5, 1.0), radius=0.8, speed=0.3, start_angle=0.4, direction=-1),
-    BaseArcPath(),
+    ArcPath(center=(0.5, 1.0), radius=0.8, speed=0.3, start_angle=0.4, direction=-1),
+    ArcPath(),
     SCurvePath(start=(1.0, -1.0), heading=0.7, speed=0.2, amplitude=-0.3, wavelength=1.7),
 )
 
@@ -63,8 +63,8 @@ def test_s_curve_changes_lane_by_its_amplitude_smoothly():
 @pytest.mark.parametrize(
     "make, match",
     [
-        (lambda: BaseArcPath(radius=0.0), "arc radius must be > 0 m, got 0.0"),
-        (lambda: BaseArcPath(direction=2), "direction must be 1 or -1, got 2"),
+        (lambda: ArcPath(radius=0.0), "radius must be > 0 m, got 0.0"),
+        (lambda: ArcPath(direction=2), r"direction must be \+1 or -1, got 2"),
         (lambda: SCurvePath(wavelength=-1.0), "wavelength must be > 0 m, got -1.0"),
         (lambda: SCurvePath(speed=-0.1), "speed must be >= 0 m/s, got -0.1"),
     ],

@@ -21,7 +21,7 @@ from smc_mm import (
     simulate,
 )
 from smc_mm.resources import packaged_urdf
-from smc_mm.trajectories import BaseArcPath
+from smc_mm.trajectories import ArcPath
 
 pytest.importorskip("meshcat")
 
@@ -36,7 +36,7 @@ def run(tmp_path_factory):
     ref = joint_reference(
         robot,
         config.time_grid(),
-        BaseArcPath(radius=0.6, speed=0.2),
+        ArcPath(radius=0.6, speed=0.2),
         CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0),
     )
     limits = ActuatorLimits.from_mapping(

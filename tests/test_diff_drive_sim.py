@@ -26,7 +26,7 @@ from smc_mm.controllers import Controller
 from smc_mm.reference import JointReference
 from smc_mm.resources import packaged_urdf
 from smc_mm.switching import SWITCHING_FUNCTIONS
-from smc_mm.trajectories import BaseArcPath, PathSample, SCurvePath
+from smc_mm.trajectories import ArcPath, PathSample, SCurvePath
 
 DD_URDF = packaged_urdf("mm2link_diffdrive.urdf")
 EE_CIRCLE = CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0)
@@ -160,7 +160,7 @@ def test_offset_axle_rolls_without_slip(tmp_path):
     path.write_text(text)
     robot = RobotModel(path, "diff_drive")
     assert np.allclose(robot.rolling.axle, (-0.1, 0.0))
-    res, _ = _run(robot, BaseArcPath(radius=0.8, speed=0.15), 2.0, arm_offset=0.05)
+    res, _ = _run(robot, ArcPath(radius=0.8, speed=0.15), 2.0, arm_offset=0.05)
     assert np.abs(_contact_velocities(robot, res)[::20]).max() < 1e-9
     assert compute_metrics(res, transient=1.0).ee_rms_error_m < 1e-3
 
@@ -222,7 +222,7 @@ def test_same_arm_torques_on_both_base_kinds(dd, holo):
 def test_every_switching_function_tracks_an_arc(dd, switching):
     """SMC with each switching function keeps the ee on its circle while the base drives an arc."""
     gains = SmcGains(lam=30, k=5, boundary=0.05, switching=switching)
-    res, _ = _run(dd, BaseArcPath(radius=1.0, speed=0.1), 1.5, gains=gains, arm_offset=0.02)
+    res, _ = _run(dd, ArcPath(radius=1.0, speed=0.1), 1.5, gains=gains, arm_offset=0.02)
     m = compute_metrics(res, transient=1.0)
     assert m.ee_rms_error_m < 2e-3
 
@@ -247,7 +247,7 @@ def test_wheel_reference_rates_are_the_time_derivative_of_the_law(dd):
     """The law's returned derivatives match a central difference along a correcting run."""
     off = np.zeros(dd.nv)
     off[1], off[2] = 0.02, 0.05
-    res, ctrl = _run(dd, BaseArcPath(radius=0.7, speed=0.2), 1.0, z_offset=off)
+    res, ctrl = _run(dd, ArcPath(radius=0.7, speed=0.2), 1.0, z_offset=off)
     rf = ctrl._rolling
     rows = [
         rf.wheel_references(q.tolist(), v.tolist(), zr.tolist(), zdr.tolist(), zddr.tolist())

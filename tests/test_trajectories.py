@@ -29,7 +29,6 @@ def test_exports_sorted():
     assert trajectories.__all__ == sorted(trajectories.__all__)
     assert set(trajectories.__all__) == {
         "ArcPath",
-        "BaseArcPath",
         "CirclePath",
         "EndEffectorPath",
         "FigureEightPath",

@@ -10,7 +10,7 @@ from __future__ import annotations
 from .arc import ArcPath
 from .base_path import StraightLinePath
 from .circle import CirclePath
-from .curved_base_path import BaseArcPath, SCurvePath
+from .curved_base_path import SCurvePath
 from .ee_path import EndEffectorPath
 from .figure_eight import FigureEightPath
 from .line_segment import LineSegmentPath
@@ -20,7 +20,6 @@ from .waypoints import WaypointPath
 
 __all__ = [
     "ArcPath",
-    "BaseArcPath",
     "CirclePath",
     "EndEffectorPath",
     "FigureEightPath",

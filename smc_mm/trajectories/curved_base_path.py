@@ -1,10 +1,9 @@
 r"""Curved base paths whose yaw follows the direction of travel (what a differential drive can do).
 
-Both have closed-form first and second derivatives and a yaw equal to the heading of the
-velocity, so the base never moves sideways:
-
-- :class:`BaseArcPath`: a circle arc at constant speed;
-- :class:`SCurvePath`: a smooth lane change (an S) between two parallel lines.
+It has closed-form first and second derivatives and a yaw equal to the heading of the
+velocity, so the base never moves sideways: :class:`SCurvePath`, a smooth lane change (an S)
+between two parallel lines.  The circle arc a differential drive can follow is
+:class:`~smc_mm.trajectories.arc.ArcPath` (its yaw faces along the arc too).
 """
 
 from __future__ import annotations
@@ -17,7 +16,7 @@ import numpy as np
 from ..errors import ConfigError
 from .sample import PathSample, as_times, finite_number
 
-__all__ = ["BaseArcPath", "SCurvePath"]
+__all__ = ["SCurvePath"]
 
 
 def _start(value) -> tuple[float, float]:
@@ -28,72 +27,6 @@ def _start(value) -> tuple[float, float]:
     if len(pair) != 2:
         raise ConfigError(f"point must be (x, y) [m], got {value!r}")
     return tuple(finite_number("point", s, "m") for s in pair)
-
-
-@dataclass(frozen=True)
-class BaseArcPath:
-    r"""Base drives along a circle of radius r about ``center`` at constant speed V.
-
-    .. math::
-        \varphi = \varphi_0 + d\,V t / r, \quad (x, y) = c + r(\cos\varphi, \sin\varphi),
-        \quad \psi = \varphi + d\,\pi/2, \quad \dot\psi = d V / r,
-
-    with :math:`d = \pm 1` (+1 counter-clockwise).
-
-    Attributes:
-        center: Circle centre (x, y) [m].
-        radius: r [m], > 0.
-        speed: V [m/s], >= 0.
-        start_angle: :math:`\varphi_0` [rad] of the start point seen from the centre.
-        direction: +1 (counter-clockwise, turning left) or -1.
-
-    Raises:
-        ConfigError: a non-finite value, radius <= 0, speed < 0 or a bad direction.
-    """
-
-    center: tuple[float, float] = (0.0, 1.0)
-    radius: float = 1.0
-    speed: float = 0.1
-    start_angle: float = -math.pi / 2
-    direction: int = 1
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _start(self.center))
-        radius = finite_number("radius", self.radius, "m")
-        speed = finite_number("speed", self.speed, "m/s")
-        if radius <= 0:
-            raise ConfigError(f"arc radius must be > 0 m, got {self.radius!r}")
-        if speed < 0:
-            raise ConfigError(f"speed must be >= 0 m/s, got {self.speed!r}")
-        if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ConfigError(f"direction must be 1 or -1, got {self.direction!r}")
-        object.__setattr__(self, "radius", radius)
-        object.__setattr__(self, "speed", speed)
-        start = finite_number("start_angle", self.start_angle, "rad")
-        object.__setattr__(self, "start_angle", start)
-
-    def evaluate(self, t) -> PathSample:
-        """Base pose (x, y, yaw) [m, m, rad], (N, 3), with derivatives at times t [s]."""
-        t = as_times(t)
-        r, d = self.radius, float(self.direction)
-        w = d * self.speed / r
-        phi = self.start_angle + w * t
-        c, s = np.cos(phi), np.sin(phi)
-        p = np.column_stack([self.center[0] + r * c, self.center[1] + r * s, phi + d * math.pi / 2])
-        v = np.column_stack([-r * w * s, r * w * c, np.full_like(t, w)])
-        a = np.column_stack([-r * w * w * c, -r * w * w * s, np.zeros_like(t)])
-        return PathSample(p, v, a)
-
-    def describe(self) -> dict:
-        """Plain data of this path (``kind`` = ``"arc"``)."""
-        return {
-            "kind": "arc",
-            "center": list(self.center),
-            "radius": self.radius,
-            "speed": self.speed,
-            "start_angle": self.start_angle,
-            "direction": self.direction,
-        }
 
 
 @dataclass(frozen=True)
