@@ -25,6 +25,7 @@ import statistics
 import time
 
 import numpy as np
+from step_time import time_simulate  # this folder's step-time benchmark
 
 from smc_mm.batch import BatchCase, simulate_batch
 from smc_mm.controllers import SmcGains
@@ -46,22 +47,7 @@ def grid_cases(n: int, offset) -> list[BatchCase]:
 
 def time_single(scenario, prepared, repeat: int) -> list[float]:
     """Wall seconds of each of `repeat` simulate() calls of the paper's first case."""
-    case = scenario.case_list()[0]
-    out = []
-    for _ in range(repeat):
-        ctrl = make_controller(case.controller, prepared.nominal)
-        t0 = time.perf_counter()
-        simulate(
-            prepared.plant,
-            ctrl,
-            prepared.reference,
-            prepared.actuators,
-            scenario.simulation,
-            prepared.q0,
-            prepared.v0,
-        )
-        out.append(time.perf_counter() - t0)
-    return out
+    return time_simulate(scenario, scenario.case_list()[0], prepared, repeat)
 
 
 def time_batch(scenario, prepared, cases, repeat: int, threads: int):

@@ -19,31 +19,22 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import statistics
-import time
+
+from step_time import time_simulate  # this folder's step-time benchmark
 
 from smc_mm.actuators import TorqueSpeedLimit
 from smc_mm.paper import paper_scenario_path
 from smc_mm.resources import packaged_urdf
-from smc_mm.runner import make_controller, prepare
+from smc_mm.runner import prepare
 from smc_mm.scenario import load_scenario
-from smc_mm.simulator import simulate
 
 WHEELS = ("wheel_left_joint", "wheel_right_joint")
 
 
 def _once(scenario, case, prepared) -> tuple[float, float]:
-    controller = make_controller(case.controller, prepared.nominal)
-    t0 = time.perf_counter()
-    result = simulate(
-        prepared.plant,
-        controller,
-        prepared.reference,
-        prepared.actuators,
-        scenario.simulation,
-        prepared.q0,
-        prepared.v0,
-    )
-    return time.perf_counter() - t0, result.metadata["timing"]["loop_s"]
+    loops: list[float] = []
+    (wall,) = time_simulate(scenario, case, prepared, 1, loops)
+    return wall, loops[0]
 
 
 def main() -> None:
