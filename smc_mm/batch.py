@@ -44,7 +44,9 @@ from .simulator import (
     SimulationConfig,
     _assemble,
     _check_reference,
+    _run_metadata,
     _Runaway,
+    _torque_error,
     describe_plant,
     initial_state,
     plant_stepper,
@@ -136,7 +138,7 @@ class BatchCase:
 
 def _vectorised(robot: RobotModel) -> bool:
     """True when the lanes have a vectorised law and plant (planar or fixed base)."""
-    return robot.base.kind in ("planar", "fixed") and getattr(robot, "rolling", None) is None
+    return robot.base.kind in ("planar", "fixed")
 
 
 def _variant_models(robot: RobotModel, variants) -> dict[ModelVariant, RobotModel]:
@@ -241,18 +243,10 @@ def simulate_batch(
                 runaway.raise_at(t[: k + 1], Q[: k + 1], V[: k + 1])
             except SimulationDivergedError as exc:
                 outcome = exc
-        elif not np.all(np.isfinite(TAU)):
-            bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
-            outcome = SimulationDivergedError(
-                f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
-            )
+        elif (error := _torque_error(t, TAU)) is not None:
+            outcome = error
         else:
-            meta = {
-                "disturbance": None if c.disturbance is None else c.disturbance.describe(),
-                "noise": None if c.noise is None else c.noise.describe(),
-                **(metadata or {}),
-                "case": c.describe(),
-            }
+            meta = {**_run_metadata(c.disturbance, c.noise, metadata), "case": c.describe()}
             outcome = _assemble(
                 plants[c.plant],
                 controllers[i],
@@ -299,7 +293,7 @@ def _lockstep(
     q, v = q0, v0
 
     vector = _vectorised(robot)
-    steppers = {k: plant_stepper(m, actuators, config) for k, m in plants.items()}
+    steppers = {} if vector else {k: plant_stepper(m, actuators, config) for k, m in plants.items()}
 
     def build(active):
         sel = slice(None) if len(active) == len(cases) else np.asarray(active, dtype=np.intp)

@@ -194,10 +194,6 @@ class PlantStepper:
             out[i + 1] = a * y[i] - b * x[i]
         return out
 
-    def _dexpinv(self, theta, w):
-        """dexp^-1: w + [theta, w] / 2 + [theta, [theta, w]] / 12 (planar block only)."""
-        return dexpinv(theta, w, self.planar_v)
-
     def step(self, q, v, tau, h: float, substeps: int = 1, disturbance=None):
         """(q, v) after ``substeps`` steps of size h / substeps with torque tau held.
 

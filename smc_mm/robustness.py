@@ -77,10 +77,6 @@ def _check_seed(seed) -> int:
     return seed
 
 
-def _is_zero(value) -> bool:
-    return all(x == 0.0 for x in value.values()) if isinstance(value, Mapping) else value == 0.0
-
-
 @dataclass(frozen=True)
 class Disturbance:
     """A matched disturbance torque d(t) (see the module docs), per coordinate.
@@ -189,11 +185,6 @@ class MeasurementNoise:
 
     def __hash__(self) -> int:
         return hash(repr(self))
-
-    @property
-    def is_zero(self) -> bool:
-        """True when both standard deviations are zero (the controller sees the true state)."""
-        return _is_zero(self.q_std) and _is_zero(self.v_std)
 
     def check_names(self, names: Sequence[str]) -> None:
         """ConfigError if a per-coordinate table names something that is not a coordinate."""

@@ -261,17 +261,11 @@ def simulate(
     vv = V[-1].dot(V[-1])
     if not vv < vmax2 or (capped and not less(absolute(V[-1]), cap).all()):
         runaway.raise_at(t, Q, V)
-    if not np.all(np.isfinite(TAU)):
-        bad = int(np.argmax(~np.all(np.isfinite(TAU), axis=1)))
-        raise SimulationDivergedError(
-            f"controller returned a non-finite torque at t = {t[bad]:.4f} s"
-        )
+    error = _torque_error(t, TAU)
+    if error is not None:
+        raise error
     loop_s = time.perf_counter() - wall_start
-    meta = {
-        "disturbance": None if disturbance is None else disturbance.describe(),
-        "noise": None if noise is None else noise.describe(),
-        **(metadata or {}),
-    }
+    meta = _run_metadata(disturbance, noise, metadata)
     result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, meta)
     result.metadata["timing"] = {
         "loop_s": loop_s,
@@ -359,6 +353,24 @@ def describe_plant(plant: RobotModel, actuators: ActuatorLimits) -> dict:
         "robot": plant.describe(),
         "actuators": actuators.describe(),
         "joint_limits": plant.joint_limits.describe(),
+    }
+
+
+def _torque_error(t, TAU) -> SimulationDivergedError | None:
+    """The error for the first control instant whose commanded torque is not finite, if any."""
+    finite = np.all(np.isfinite(TAU), axis=1)
+    if finite.all():
+        return None
+    bad = int(np.argmax(~finite))
+    return SimulationDivergedError(f"controller returned a non-finite torque at t = {t[bad]:.4f} s")
+
+
+def _run_metadata(disturbance, noise, metadata) -> dict:
+    """A run's robustness inputs (described) followed by the caller's metadata."""
+    return {
+        "disturbance": None if disturbance is None else disturbance.describe(),
+        "noise": None if noise is None else noise.describe(),
+        **(metadata or {}),
     }
 
 

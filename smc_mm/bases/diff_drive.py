@@ -207,7 +207,6 @@ class DiffDriveProjection:
             A[row, :3] = (fx, fy, fx * -pc[1] + fy * pc[0])  # f . (v_o + w Jz p_i)
             A[row, self.wheel_v[k]] = -self.signs[k] * R
         self.A = A
-        self.S_base = S[:3].copy()
         # float tables for the per-step code
         self._sb = [S[i, [self.wheel_v[0] - 3, self.wheel_v[1] - 3]].tolist() for i in range(3)]
         self._beta = math.atan2(fy, fx)
@@ -216,11 +215,6 @@ class DiffDriveProjection:
     def velocity(self, nu) -> np.ndarray:
         """Pinocchio velocity v = S nu for reduced velocities nu (..., nv - 3)."""
         return np.asarray(nu, dtype=float) @ self.S.T
-
-    def body_rates(self, w_right, w_left):
-        """Forward speed V [m/s] of the axle midpoint and yaw rate W [rad/s] from wheel rates."""
-        (sr, sl), R, b = self.signs, self.radius, self.half_track
-        return 0.5 * R * (sr * w_right + sl * w_left), 0.5 * R * (sr * w_right - sl * w_left) / b
 
     def wheel_rates(self, V, W):
         """Wheel rates (omega_r, omega_l) [rad/s] for forward speed V [m/s], yaw rate W [rad/s]."""

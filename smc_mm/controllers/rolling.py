@@ -65,7 +65,6 @@ class RollingFeedback:
         self._arm_lin = [(i, lin[i]) for i in model.arm_v_index.tolist() if i in lin]
         self._arm_ang = [(i, *ang[i]) for i in model.arm_v_index.tolist() if i in ang]
         self.unsurfaced = np.array([0, 1, 2, self._ir, self._il], dtype=np.intp)
-        self.wheel_reference = (0.0, 0.0, 0.0, 0.0)  # (eta_r, eta_l, deta_r, deta_l) last step
 
     def wheel_references(self, ql, vl, zr, zdr, zddr):
         """Wheel-rate references (eta_r, eta_l) and their rates from Kanayama's law [rad/s(^2)].
@@ -105,14 +104,12 @@ class RollingFeedback:
             px, py, ch, sh, V, W, pxr, pyr, chr_, shr, v_r, w_r, vr_dot, a_r
         )
         bw, bwd = b * w_d, b * wd_dot
-        ref = (
+        return (
             (v_d + bw) * self._kr,
             (v_d - bw) * self._kl,
             (vd_dot + bwd) * self._kr,
             (vd_dot - bwd) * self._kl,
         )
-        self.wheel_reference = ref
-        return ref
 
     def errors(self, q, v, z_ref, zd_ref, zdd_ref):
         """(e, edot, zdd_d): three lists of nv floats in reduced coordinates (module docs)."""
