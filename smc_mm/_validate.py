@@ -30,7 +30,15 @@ __all__ = [
     "check_vector",
     "describe_value",
     "is_number",
+    "shorten",
 ]
+
+
+def shorten(names, limit: int = 20) -> str:
+    """Comma-separated names, the first ``limit`` then ``"… (N more)"`` (for long valid lists)."""
+    names = list(names)
+    shown = ", ".join(names[:limit])
+    return shown if len(names) <= limit else f"{shown}, … ({len(names) - limit} more)"
 
 
 def describe_value(x) -> str:

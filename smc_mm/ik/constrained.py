@@ -112,8 +112,6 @@ class ConstrainedIK:
         self.w = self.options.posture_weight
         self.beta = self.options.limit_weight
         self.fid = robot.ee_frame_id
-        c = robot.coords
-        self._qmap = (c.q_lin, c.z_lin, c.cos_idx, c.sin_idx, c.z_ang, c.nq)
         self._set_rows(np.arange(3), None)
 
     # -- set-up ------------------------------------------------------------------------
@@ -162,12 +160,7 @@ class ConstrainedIK:
     def _kin(self, z):
         """(position, rotation, 6 x nv world-aligned Jacobian) of the ee frame at z."""
         model, data = self.robot.model, self.robot.data
-        q_lin, z_lin, cos_idx, sin_idx, z_ang, nq = self._qmap
-        q = np.empty(nq)
-        q[q_lin] = z[z_lin]
-        ang = z[z_ang]
-        q[cos_idx] = np.cos(ang)
-        q[sin_idx] = np.sin(ang)
+        q = self.robot.coords.configuration(z)
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, self.fid)
         J = pin.getFrameJacobian(model, data, self.fid, _LWA)

@@ -68,11 +68,6 @@ class JointLimits:
             raise ConfigError(f"unknown coordinate {name!r}; coordinates: {', '.join(self.names)}")
         return self.names.index(name)
 
-    @property
-    def has_position_limit(self) -> np.ndarray:
-        """True where a finite lower or upper position limit exists."""
-        return np.isfinite(self.lower) | np.isfinite(self.upper)
-
     def describe(self) -> dict:
         """Plain data by coordinate name (JSON-friendly: ``None`` stands for no limit)."""
 

@@ -17,6 +17,7 @@ base body first (:mod:`smc_mm.robot.mount`).  Robots of example-robot-data come 
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 import tempfile
@@ -279,12 +280,8 @@ class RobotModel:
         ``None``), ``base_options`` (for a base kind with options).
         """
         mimic = self.reduction.mimic
-        q = self.reduction.posture
-        posture = {}
-        for jname in self.controlled_joints:
-            j = self.model.joints[self.model.getJointId(jname)]
-            value = np.arctan2(q[j.idx_q + 1], q[j.idx_q]) if j.nq == 2 else q[j.idx_q]
-            posture[jname] = float(value)
+        z = self.coords.coordinates(self.reduction.posture)
+        posture = {n: float(z[self.joint_v_index(n)]) for n in self.controlled_joints}
         out = {
             "urdf": packaged_reference(self.source_urdf),
             "base": self.base.kind,
@@ -337,7 +334,7 @@ class RobotModel:
         """Velocity size (number of tracked and actuated coordinates)."""
         return self.model.nv
 
-    @property
+    @functools.cached_property
     def joint_limits(self) -> JointLimits:
         """URDF position, velocity and effort limits per coordinate (see :mod:`.limits`)."""
         return joint_limits(self.model, self.coordinate_names)

@@ -39,18 +39,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._validate import shorten
 from ..errors import ConfigError, FrameError, UrdfError
 
 __all__ = ["Reduction", "UrdfJoint", "read_urdf_joints", "reduce_model", "shorten"]
 
 _TOL = 1e-9
-
-
-def shorten(names: Sequence[str], limit: int = 20) -> str:
-    """Comma-separated names, the first ``limit`` then ``"… (N more)"``."""
-    names = list(names)
-    shown = ", ".join(names[:limit])
-    return shown if len(names) <= limit else f"{shown}, … ({len(names) - limit} more)"
 
 
 @dataclass(frozen=True)

@@ -17,10 +17,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .._validate import shorten
 from ..errors import ConfigError
 from .table import Table
 
-__all__ = ["DEFAULT", "read_named_numbers", "resolve_by_name", "shorten"]
+__all__ = ["DEFAULT", "read_named_numbers", "resolve_by_name"]
 
 DEFAULT = "default"
 """The key of a by-name table that applies to every coordinate it does not name."""
@@ -35,15 +36,6 @@ def read_named_numbers(tab: Table, name: str) -> dict[str, float]:
             raise ConfigError(f"{tab.source}: {tab.key(name)}.{key} must be a number, got {x!r}")
         out[str(key)] = float(x)
     return out
-
-
-def shorten(names: Sequence[str], limit: int = 20) -> str:
-    """Comma-separated names, the middle left out beyond ``limit`` of them."""
-    names = list(names)
-    if len(names) <= limit:
-        return ", ".join(names)
-    head, tail = names[: limit - 5], names[-5:]
-    return ", ".join(head) + f", ... ({len(names) - limit} more), " + ", ".join(tail)
 
 
 def resolve_by_name(value, names: Sequence[str], fallback, what: str) -> float | tuple[float, ...]:
