@@ -28,7 +28,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ._validate import is_number
+from ._validate import describe_value, is_number
 from .errors import ResultFileError
 
 __all__ = [
@@ -136,11 +136,8 @@ def _kind_name(kind) -> str:
 
 def _typed(path, where: str, value, kind) -> None:
     if not _kind_ok(value, kind):
-        shown = repr(value)
-        shown = shown if len(shown) <= 60 else shown[:57] + "..."
         raise ResultFileError(
-            f"{path}: header field {where} must be {_kind_name(kind)}, got {shown} "
-            f"({type(value).__name__})"
+            f"{path}: header field {where} must be {_kind_name(kind)}, got {describe_value(value)}"
         )
 
 

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PAPER_CASES", "derived_metrics", "ecdf", "grid_map", "pareto_front"]
+from ..paper import PAPER_CASES
 
-#: The paper's four (lambda, k) cases.
-PAPER_CASES = ((50.0, 10.0), (20.0, 50.0), (50.0, 100.0), (100.0, 100.0))
+__all__ = ["PAPER_CASES", "derived_metrics", "ecdf", "grid_map", "pareto_front"]
 
 
 def pareto_front(x, y) -> np.ndarray:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..batch import BatchCase
 from ..controllers import PDGains, SmcGains
 from ..errors import ConfigError
 from ..robot import ModelVariant
@@ -20,7 +21,6 @@ from ..robustness import Disturbance, MeasurementNoise
 from ..scenario import Scenario
 from ..scenario.by_name import resolve_by_name
 from ..scenario.sweep import SweepSpec
-from .batch_api import BatchCase
 
 __all__ = [
     "SweepCase",

@@ -15,11 +15,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..batch import simulate_batch
 from ..errors import ConfigError, SimulationDivergedError
 from ..metrics import TrackingMetrics, compute_metrics
 from ..runner import Prepared, prepare
 from ..scenario import Scenario, scenario_from_dict
-from .batch_api import simulate_batch
 from .cases import SweepCase, batch_case, check_parameters, chunk_cases, sweep_cases
 
 __all__ = [
@@ -155,11 +155,8 @@ def flatten_metrics(metrics: dict) -> dict:
 
 
 def _diverged_at(exc: Exception) -> float:
-    t = getattr(exc, "time", None)
-    if t is None:
-        m = re.search(r"t = ([-+0-9.eE]+) s", str(exc))
-        t = float(m.group(1)) if m else float("nan")
-    return float(t)
+    m = re.search(r"t = ([-+0-9.eE]+) s", str(exc))  # every divergence message names its time
+    return float(m.group(1)) if m else float("nan")
 
 
 def record(ctx: SweepContext, case: SweepCase, outcome) -> dict:

@@ -25,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
+from ..batch import BatchCase, simulate_batch
 from ..errors import ConfigError
 from ..metrics import compute_metrics
 from ..runner import prepare
 from ..scenario import Scenario
-from .batch_api import BatchCase, simulate_batch
-from .cases import batch_case, check_parameters, sweep_cases
+from .cases import SweepCase, batch_case, check_parameters, sweep_cases
 
 __all__ = ["admissible", "bracket", "gain_cases", "run_payload", "search_payload"]
 
@@ -83,11 +83,9 @@ def gain_cases(scenario: Scenario, coordinates, joints) -> list[tuple[str, dict,
             label = c.id + " " + ", ".join(f"{k}={v}" for k, v in c.params.items())
             out.append((label, c.params, batch_case(scenario, c, coordinates)))
         return out
-    from .cases import SweepCase
-
     out = []
     for case in scenario.case_list():
-        sub = dataclasses.replace(scenario, controller=case.controller)
+        sub = scenario.with_controller(case.controller)
         out.append((case.label, {}, batch_case(sub, SweepCase(0, {}), coordinates)))
     return out
 

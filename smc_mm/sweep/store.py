@@ -140,7 +140,9 @@ class SweepStore:
             doc = json.loads(self.chunk_path(chunk).read_text(encoding="utf-8"))
         except (OSError, ValueError):
             return None
-        recs = doc.get("records") if isinstance(doc, dict) else None
+        if not isinstance(doc, dict):  # a damaged chunk (e.g. a JSON list) is rewritten
+            return None
+        recs = doc.get("records")
         if doc.get("chunk") != chunk or not isinstance(recs, list) or len(recs) != size:
             return None
         return recs
