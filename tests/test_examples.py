@@ -141,6 +141,7 @@ def test_example_sweep_runs(name, tmp_path, cli):
     assert summary["cases"] == scenario.sweep.n_cases == sum(summary["counts"].values())
     for fig in SWEEP_TOMLS[name]:
         assert (out / fig).read_bytes()[:8] == PNG
+    assert summary["counts"]["ok"] > 0 and summary["kept"]
     for kept in summary["kept"]:
         assert kept["reproduced"] is True
         assert (out / kept["result_file"]).is_file()

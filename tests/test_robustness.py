@@ -167,6 +167,9 @@ def test_measured_configuration_is_perturbed_in_the_tangent_space():
     q0, v0 = initial_state(robot, ref)
     res = simulate(robot, ctrl, ref, None, config, q0, v0 + 0.5, noise=noise)
     dq, dv = noise.sample(len(res.t), robot.coordinate_names)
+    # The draw is real and lands on the coordinates asked for (base_yaw, joint_2) only.
+    np.testing.assert_array_equal(dq[:, [0, 1, 3]], 0.0)
+    np.testing.assert_allclose(dq.std(axis=0)[[2, 4]], [0.3, 0.1], rtol=0.5)
     for k, (q_seen, v_seen) in enumerate(ctrl.seen):
         np.testing.assert_allclose(pin.difference(robot.model, res.q[k], q_seen), dq[k], atol=1e-12)
         assert abs(q_seen[2] ** 2 + q_seen[3] ** 2 - 1.0) < 1e-15

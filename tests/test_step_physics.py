@@ -129,12 +129,15 @@ def test_one_control_period_is_the_clipped_semi_implicit_euler_step(
     tau = res.tau_cmd[0]
     applied = truth_applied(tau, res.v[0])
     assert applied[3] == 0.0 and applied[4] == 0.0 and abs(tau[3]) > 0.0
-    d = np.zeros(5) if dist is None else dist.sample(ref.t, robot.coordinate_names)[0]
+    # The disturbance by hand, in coordinate order (base_x, base_y, base_yaw, joint_1, joint_2).
+    assert robot.coordinate_names == ("base_x", "base_y", "base_yaw", "joint_1", "joint_2")
+    d = np.zeros(5) if dist is None else np.array([-3.0, 0.0, 0.0, 0.7, 0.0])
     q1, v1, q1_old_v = _expected_step(robot, res.q[0], res.v[0], tau, d)
     np.testing.assert_allclose(res.v[1], v1, rtol=0, atol=1e-12)
     np.testing.assert_allclose(res.q[1], q1, rtol=0, atol=1e-12)
     assert np.abs(q1 - q1_old_v).max() > 1e-6  # the mutation would be caught
     np.testing.assert_array_equal(res.tau_applied[0], limits.apply(tau, res.v[0]))
+    np.testing.assert_allclose(res.tau_applied[0], applied, rtol=0, atol=1e-12)  # Eq. 23 by hand
 
 
 def test_semi_implicit_euler_integrates_with_the_new_velocity(robot):

@@ -78,7 +78,12 @@ def test_kept_case_metrics_equal_its_row_bit_for_bit(tiny):
     for cid in ids:
         res = SimulationResult.load(tiny["out"] / "cases" / cid / "result.npz")
         flat = flatten_metrics(compute_metrics(res, 0.1).to_dict())
-        assert all(df.loc[cid, k] == v for k, v in flat.items()), cid
+        assert len(flat) > 20
+        for k, v in flat.items():
+            assert df.loc[cid, k] == v, (cid, k)
+        # one independent anchor: the ee RMS after the 0.1 s transient, from the stored arrays
+        err = np.linalg.norm(res.ee_pos - res.ee_ref, axis=1)[res.t >= 0.1 - 1e-12]
+        assert abs(df.loc[cid, "ee_rms_error_m"] - np.sqrt(np.mean(err**2))) <= 1e-12
     assert sorted(p.name for p in (tiny["out"] / "cases").iterdir()) == sorted(ids)
 
 
