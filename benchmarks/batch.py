@@ -77,7 +77,7 @@ def time_batch(scenario, prepared, cases, repeat: int, threads: int):
 
 
 def agreement(scenario, prepared, offset) -> list[str]:
-    """The four paper cases through both engines: max |dq|, first t with |dq| > 1e-9, chat j1."""
+    """The four paper cases through both engines: max |dq|, |dv|, first |dq| > 1e-9, chat j1."""
     cases = [
         BatchCase("smc", c.controller.gains, z_offset=offset, label=c.label)
         for c in scenario.case_list()
@@ -98,13 +98,15 @@ def agreement(scenario, prepared, offset) -> list[str]:
             prepared.v0,
         )
         dq = np.abs(one.q - res.q).max(axis=1)
+        dv = np.abs(one.v - res.v).max()
         parted = res.t[int(np.argmax(dq > 1e-9))] if np.any(dq > 1e-9) else None
         window = min(scenario.transient, 0.5 * scenario.simulation.duration)
         c1 = compute_metrics(one, window).chattering_index[0]
         c2 = compute_metrics(res, window).chattering_index[0]
         where = "never" if parted is None else f"t = {parted:.3f} s"
         lines.append(
-            f"| {spec.label:<18} | {dq.max():9.1e} | {where:>11} | {c1:8.4g} | {c2:8.4g} |"
+            f"| {spec.label:<18} | {dq.max():9.1e} | {dv:9.1e} | {where:>11} "
+            f"| {c1:8.4g} | {c2:8.4g} |"
         )
     return lines
 
@@ -166,8 +168,8 @@ def main() -> None:
             f"(400 single runs at the median above: {400 * single:.1f} s)"
         )
     print("\nthe paper's four cases, simulate() versus simulate_batch() (same integrator):\n")
-    print("| case | max abs dq | dq > 1e-9 from | chat j1 (single) | chat j1 (batch) |")
-    print("|---|---:|---:|---:|---:|")
+    print("| case | max abs dq | max abs dv | dq > 1e-9 from | chat j1 single | chat j1 batch |")
+    print("|---|---:|---:|---:|---:|---:|")
     for line in agreement(scenario, prepared, offset):
         print(line)
 

@@ -17,9 +17,11 @@ lockstep at that sample (with the error ``simulate`` raises for it); the others 
 Agreement with :func:`~smc_mm.simulator.simulate`: the float operations of a case are those of
 the single run in the same order, except that numpy's ``arctan``/``arctan2``/``sin``/``cos``
 may round differently from ``math``'s and the batched ABA runs in Pinocchio's WORLD
-convention.  Smooth (unsaturated) cases agree to about 1e-12; the saturated start-up of
-the aggressive paper cases is chaotic (a last-bit change grows), see the README.  No operation
-mixes cases, so a case re-run alone (N = 1) reproduces its batched result bit for bit.
+convention; how the last bits differ depends on the machine.  Smooth (unsaturated) cases
+contract and agree to about 1e-13; saturated, chattering cases amplify the difference (the
+paper's (50, 100) case 1.7e-8 in v, its chaotic (100, 100) case 1e-2 in q over 10 s on one
+machine) and agree only in their statistics (chattering index, ee RMS), see the README.  No
+operation mixes cases, so a case re-run alone (N = 1) reproduces its batched result bit for bit.
 """
 
 from __future__ import annotations
