@@ -12,42 +12,15 @@ Units: :math:`K_p` [1/s^2], :math:`K_d` [1/s].
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .._validate import check_number
-from ..errors import ArgumentTypeError, ConfigError
+from ..errors import ArgumentTypeError
+from ..laws.computed_torque import PDGains
+from ..laws.gains import per_coordinate
 from ..robot import RobotModel
-from ._gains import check_gain, per_coordinate
 from .base import Controller
 
 __all__ = ["ComputedTorqueController", "PDGains"]
-
-
-@dataclass(frozen=True)
-class PDGains:
-    """Proportional and derivative gains (a number, or one per coordinate).
-
-    Attributes:
-        kp: K_p [1/s^2], > 0.
-        kd: K_d [1/s], >= 0.
-    """
-
-    kp: float | tuple[float, ...] = 400.0
-    kd: float | tuple[float, ...] = 40.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", check_gain("kp", self.kp, allow_zero=False))
-        object.__setattr__(self, "kd", check_gain("kd", self.kd, allow_zero=True))
-
-    @classmethod
-    def critically_damped(cls, omega: float) -> PDGains:
-        """K_p = omega^2, K_d = 2 omega for a natural frequency omega [rad/s] > 0."""
-        omega = check_number("omega", omega, unit="rad/s")
-        if not omega > 0:
-            raise ConfigError(f"omega must be > 0 rad/s, got {omega!r}")
-        return cls(omega * omega, 2.0 * omega)
 
 
 class ComputedTorqueController(Controller):

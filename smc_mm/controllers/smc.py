@@ -28,45 +28,16 @@ Deviations from the paper's printed equations (its slips, see robot_spec.md):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .._validate import check_str
 from ..errors import ArgumentTypeError
+from ..laws.gains import per_coordinate
+from ..laws.smc import SmcGains
 from ..robot import RobotModel
-from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
-from ._gains import check_gain, per_coordinate
+from ..switching import scalar_form, switching_function
 from .base import Controller
 
 __all__ = ["SlidingModeController", "SmcGains"]
-
-
-@dataclass(frozen=True)
-class SmcGains:
-    """Gains of the sliding-mode law (a number applies to every coordinate, or one per coordinate).
-
-    Attributes:
-        lam: Surface slope lambda [1/s], > 0.
-        k: Switching gain k [rad/s^2 or m/s^2], >= 0.
-        boundary: Boundary Phi [rad/s or m/s], > 0 (scales s inside the switching function).
-        switching: One of ``sign``, ``sat``, ``tanh``, ``sigmoid``, ``arctan``.
-    """
-
-    lam: float | tuple[float, ...] = 50.0
-    k: float | tuple[float, ...] = 10.0
-    boundary: float | tuple[float, ...] = 0.05
-    switching: str = "arctan"
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
-        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        check_str("switching", self.switching)
-        if self.switching not in SWITCHING_FUNCTIONS:
-            switching_function(self.switching)  # raises with the list of valid names
 
 
 class SlidingModeController(Controller):

@@ -81,15 +81,34 @@ class Law(abc.ABC):
     @staticmethod
     @abc.abstractmethod
     def step(e, ed, zdd, P, X, h, cols, u, s) -> None:
-        """The compiled kernel (see module docs); implement it as a module-level njit function
-        and assign it here with ``step = staticmethod(_step)``."""
+        """The compiled kernel (see module docs).
+
+        Implement it as a module-level :func:`smc_mm._jit.njit` function and assign it here with
+        ``step = staticmethod(_step)``.
+        """
 
     @classmethod
-    def describe(cls, gains: Any) -> dict:
-        """Plain data: the law's name and its gains."""
+    def describe(cls, gains: Any, nv: int | None = None) -> dict:
+        """Plain data: the law's name and its gains by scenario key (:attr:`gain_keys`).
+
+        With ``nv`` each numeric gain is broadcast to one value per coordinate; the gains
+        dataclass's other fields (a switching function's name, ...) follow as they are.
+        """
         import dataclasses
 
-        return {"law": cls.name, **dataclasses.asdict(gains)}
+        from .gains import per_coordinate
+
+        out: dict = {"law": cls.name}
+        fields = {f.name: getattr(gains, f.name) for f in dataclasses.fields(gains)}
+        for key, attr in cls.gain_keys.items():
+            value = fields.pop(attr)
+            if nv is not None:
+                value = per_coordinate(value, nv, key, positive=False).tolist()
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[key] = value
+        out.update(fields)
+        return out
 
     @classmethod
     def lanes(cls, gains: Sequence[Any], nv: int) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Broadcasting and validation of per-coordinate gains."""
+"""Broadcasting and validation of per-coordinate gains (shared by every law's gains dataclass)."""
 
 from __future__ import annotations
 

@@ -1,0 +1,83 @@
+r"""Computed-torque PD: the baseline.
+
+.. math::
+
+    u &= \ddot z_d - K_d \dot e - K_p e, \qquad e = z - z_d      \\
+    \tau &= \hat M(q)\, \dot v(u) + \hat h(q, v)
+
+With a perfect model each coordinate obeys :math:`\ddot e + K_d \dot e + K_p e = 0`;
+:meth:`PDGains.critically_damped` picks :math:`K_p = \omega^2, K_d = 2\omega`.  The law has no
+state and no sliding variable (``s`` is NaN).  Units: :math:`K_p` [1/s^2], :math:`K_d` [1/s].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._jit import njit
+from .._validate import check_number
+from ..errors import ConfigError
+from .base import Law
+from .gains import check_gain, per_coordinate
+
+__all__ = ["ComputedTorque", "PDGains"]
+
+
+@dataclass(frozen=True)
+class PDGains:
+    """Proportional and derivative gains (a number, or one per coordinate).
+
+    Attributes:
+        kp: K_p [1/s^2], > 0.
+        kd: K_d [1/s], >= 0.
+    """
+
+    kp: float | tuple[float, ...] = 400.0
+    kd: float | tuple[float, ...] = 40.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kp", check_gain("kp", self.kp, allow_zero=False))
+        object.__setattr__(self, "kd", check_gain("kd", self.kd, allow_zero=True))
+
+    @classmethod
+    def critically_damped(cls, omega: float) -> PDGains:
+        """K_p = omega^2, K_d = 2 omega for a natural frequency omega [rad/s] > 0."""
+        omega = check_number("omega", omega, unit="rad/s")
+        if not omega > 0:
+            raise ConfigError(f"omega must be > 0 rad/s, got {omega!r}")
+        return cls(omega * omega, 2.0 * omega)
+
+
+@njit
+def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has no state)
+    """Kernel: u = zdd - kd ed - kp e on the coordinates ``cols``; s = NaN."""
+    N, nv = e.shape
+    for n in range(N):
+        for i in range(nv):
+            u[n, i] = 0.0
+            s[n, i] = math.nan
+        for c in range(cols.shape[0]):
+            i = cols[c]
+            u[n, i] = zdd[n, i] - P[n, 1, i] * ed[n, i] - P[n, 0, i] * e[n, i]
+
+
+class ComputedTorque(Law):
+    """Computed torque with PD feedback (see module docs). Parameter rows: 0 K_p, 1 K_d."""
+
+    name = "computed_torque"
+    gains_type = PDGains
+    gain_keys = {"kp": "kp", "kd": "kd"}
+    state_names = ()
+
+    @classmethod
+    def params(cls, gains: PDGains, nv: int) -> np.ndarray:
+        """Rows K_p, K_d, each (nv,)."""
+        P = np.empty((2, nv))
+        P[0] = per_coordinate(gains.kp, nv, "kp", positive=True)
+        P[1] = per_coordinate(gains.kd, nv, "kd", positive=True, allow_zero=True)
+        return P
+
+    step = staticmethod(_step)

@@ -1,0 +1,133 @@
+r"""Classic sliding-mode control: the paper's law in standard form, every switching function.
+
+For every coordinate :math:`i` the law acts on (base x, y, yaw and each arm joint; a
+differential drive's wheels and arm joints), with :math:`e = z - z_d`:
+
+.. math::
+
+    s &= \dot e + \lambda e                                       \\
+    u &= \ddot z_d - \lambda \dot e - k\, \varphi(s / \Phi)        \\
+    \tau &= \hat M(q)\, \dot v(u) + \hat h(q, v)                   \quad\text{(Eq. 12)}
+
+With a perfect model the closed loop is :math:`\dot s = -k \varphi(s/\Phi)`: :math:`s` reaches
+the surface, then :math:`e \propto e^{-\lambda t}`.  The law has no state.
+
+Units: :math:`\lambda` [1/s]; :math:`k` [rad/s^2] (or [m/s^2] on base x, y); the boundary
+:math:`\Phi` (the paper's "saturate") [rad/s] (or [m/s]).
+
+Switching functions :math:`\varphi` (:mod:`smc_mm.switching`): ``sign``, ``sat``, ``tanh``,
+``sigmoid`` (:math:`\tanh(x/2)`) and ``arctan`` (:math:`(2/\pi)\arctan x`, the paper's).  The
+kernel evaluates :math:`\varphi(x) = b\, f(a x)` with :math:`a` folded into :math:`1/\Phi` and
+:math:`b` into :math:`k` (:func:`smc_mm.switching.scalar_form`).
+
+Deviations from the paper's printed equations (its slips, see robot_spec.md):
+
+- Eq. 21 prints :math:`s = \dot e - \lambda e`; on that surface the error *grows* like
+  :math:`e^{\lambda t}` and every case diverges.  Eq. 16 (:math:`\dot e + k e`) and Eq. 22's
+  :math:`-\lambda \dot e` term agree with :math:`s = \dot e + \lambda e`, used here.
+- Eq. 22 omits the desired-acceleration feed-forward :math:`\ddot z_d` and the :math:`2/\pi`
+  that normalises arctan to :math:`[-1, 1]`; both are included here.
+- For Figs. 11-13 the text says (k = 50, lambda = 100), the captions (lambda = 50, k = 100);
+  smc_mm follows the captions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._jit import njit
+from .._validate import check_str
+from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
+from .base import Law
+from .gains import check_gain, per_coordinate
+
+__all__ = ["SWITCHING_CODES", "SlidingMode", "SmcGains"]
+
+SWITCHING_CODES = {"sign": 0, "sat": 1, "tanh": 2, "sigmoid": 3, "arctan": 4}
+"""The switching function's code in the kernel's parameter row 3."""
+
+
+@dataclass(frozen=True)
+class SmcGains:
+    """Gains of the sliding-mode law (a number applies to every coordinate, or one per coordinate).
+
+    Attributes:
+        lam: Surface slope lambda [1/s], > 0.
+        k: Switching gain k [rad/s^2 or m/s^2], >= 0.
+        boundary: Boundary Phi [rad/s or m/s], > 0 (scales s inside the switching function).
+        switching: One of ``sign``, ``sat``, ``tanh``, ``sigmoid``, ``arctan``.
+    """
+
+    lam: float | tuple[float, ...] = 50.0
+    k: float | tuple[float, ...] = 10.0
+    boundary: float | tuple[float, ...] = 0.05
+    switching: str = "arctan"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
+        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
+        object.__setattr__(
+            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
+        )
+        check_str("switching", self.switching)
+        if self.switching not in SWITCHING_FUNCTIONS:
+            switching_function(self.switching)  # raises with the list of valid names
+
+
+@njit
+def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has no state)
+    """Kernel: u = zdd - lam ed - k phi(s / Phi), s = ed + lam e on the coordinates ``cols``."""
+    N, nv = e.shape
+    for n in range(N):
+        for i in range(nv):
+            u[n, i] = 0.0
+            s[n, i] = math.nan
+        for c in range(cols.shape[0]):
+            i = cols[c]
+            lam = P[n, 0, i]
+            edi = ed[n, i]
+            si = edi + lam * e[n, i]
+            x = si * P[n, 2, i]
+            code = P[n, 3, i]
+            if code == 4.0:
+                f = math.atan(x)
+            elif code == 2.0 or code == 3.0:
+                f = math.tanh(x)
+            elif code == 1.0:
+                f = 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
+            else:
+                f = (x > 0.0) - (x < 0.0) + 0.0
+            s[n, i] = si
+            u[n, i] = zdd[n, i] - lam * edi - P[n, 1, i] * f
+
+
+class SlidingMode(Law):
+    """Classic first-order sliding mode (see module docs).
+
+    Parameter rows (by coordinate): 0 lambda, 1 b k, 2 a / Phi, 3 the switching code
+    (:data:`SWITCHING_CODES`), with phi(x) = b f(a x).
+    """
+
+    name = "smc"
+    gains_type = SmcGains
+    gain_keys = {"lambda": "lam", "k": "k", "boundary": "boundary"}
+    state_names = ()
+
+    @classmethod
+    def params(cls, gains: SmcGains, nv: int) -> np.ndarray:
+        """Rows lambda, b k, a / Phi, code (see class docs), each (nv,)."""
+        lam = per_coordinate(gains.lam, nv, "lambda", positive=True)
+        k = per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True)
+        boundary = per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True)
+        _, a, b = scalar_form(gains.switching)
+        P = np.empty((4, nv))
+        P[0] = lam
+        P[1] = b * k
+        P[2] = a * (1.0 / boundary)
+        P[3] = SWITCHING_CODES[gains.switching]
+        return P
+
+    step = staticmethod(_step)
