@@ -15,10 +15,9 @@ the surface, then :math:`e \propto e^{-\lambda t}`.  The law has no state.
 Units: :math:`\lambda` [1/s]; :math:`k` [rad/s^2] (or [m/s^2] on base x, y); the boundary
 :math:`\Phi` (the paper's "saturate") [rad/s] (or [m/s]).
 
-Switching functions :math:`\varphi` (:mod:`smc_mm.switching`): ``sign``, ``sat``, ``tanh``,
-``sigmoid`` (:math:`\tanh(x/2)`) and ``arctan`` (:math:`(2/\pi)\arctan x`, the paper's).  The
-kernel evaluates :math:`\varphi(x) = b\, f(a x)` with :math:`a` folded into :math:`1/\Phi` and
-:math:`b` into :math:`k` (:func:`smc_mm.switching.scalar_form`).
+Switching functions :math:`\varphi` (:mod:`smc_mm.laws.switching`, compiled; the numpy
+reference is :mod:`smc_mm.switching`): ``sign``, ``sat``, ``tanh``, ``sigmoid``
+(:math:`\tanh(x/2)`) and ``arctan`` (:math:`(2/\pi)\arctan x`, the paper's).
 
 Deviations from the paper's printed equations (its slips, see robot_spec.md):
 
@@ -40,14 +39,12 @@ import numpy as np
 
 from .._jit import njit
 from .._validate import check_str
-from ..switching import SWITCHING_FUNCTIONS, scalar_form, switching_function
+from ..switching import SWITCHING_FUNCTIONS, switching_function
 from .base import Law
 from .gains import check_gain, per_coordinate
+from .switching import phi, switching_code
 
-__all__ = ["SWITCHING_CODES", "SlidingMode", "SmcGains"]
-
-SWITCHING_CODES = {"sign": 0, "sat": 1, "tanh": 2, "sigmoid": 3, "arctan": 4}
-"""The switching function's code in the kernel's parameter row 3."""
+__all__ = ["SlidingMode", "SmcGains"]
 
 
 @dataclass(frozen=True)
@@ -90,25 +87,15 @@ def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has n
             lam = P[n, 0, i]
             edi = ed[n, i]
             si = edi + lam * e[n, i]
-            x = si * P[n, 2, i]
-            code = P[n, 3, i]
-            if code == 4.0:
-                f = math.atan(x)
-            elif code == 2.0 or code == 3.0:
-                f = math.tanh(x)
-            elif code == 1.0:
-                f = 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
-            else:
-                f = (x > 0.0) - (x < 0.0) + 0.0
             s[n, i] = si
-            u[n, i] = zdd[n, i] - lam * edi - P[n, 1, i] * f
+            u[n, i] = zdd[n, i] - lam * edi - P[n, 1, i] * phi(P[n, 3, i], si * P[n, 2, i])
 
 
 class SlidingMode(Law):
     """Classic first-order sliding mode (see module docs).
 
-    Parameter rows (by coordinate): 0 lambda, 1 b k, 2 a / Phi, 3 the switching code
-    (:data:`SWITCHING_CODES`), with phi(x) = b f(a x).
+    Parameter rows (by coordinate): 0 lambda, 1 k, 2 1 / Phi, 3 the switching code
+    (:func:`smc_mm.laws.switching.switching_code`).
     """
 
     name = "smc"
@@ -118,16 +105,15 @@ class SlidingMode(Law):
 
     @classmethod
     def params(cls, gains: SmcGains, nv: int) -> np.ndarray:
-        """Rows lambda, b k, a / Phi, code (see class docs), each (nv,)."""
+        """Rows lambda, k, 1 / Phi, code (see class docs), each (nv,)."""
         lam = per_coordinate(gains.lam, nv, "lambda", positive=True)
         k = per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True)
         boundary = per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True)
-        _, a, b = scalar_form(gains.switching)
         P = np.empty((4, nv))
         P[0] = lam
-        P[1] = b * k
-        P[2] = a * (1.0 / boundary)
-        P[3] = SWITCHING_CODES[gains.switching]
+        P[1] = k
+        P[2] = 1.0 / boundary
+        P[3] = switching_code(gains.switching)
         return P
 
     step = staticmethod(_step)
