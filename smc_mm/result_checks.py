@@ -30,6 +30,7 @@ import numpy as np
 
 from ._validate import describe_value, is_number
 from .errors import ResultFileError
+from .robot.passive import PASSIVE_MODES
 
 __all__ = [
     "ARRAY_RULES",
@@ -78,6 +79,9 @@ VARIANT_KEYS = {
     "joint_mass_scale": _NUMBER_MAP,
     "payload_mass": _NUMBER,
     "payload_radius": _NUMBER,
+    "passive": str,
+    "friction_speed": _NUMBER,
+    "armature": _NUMBER_MAP,
 }
 """``metadata.robot.variant`` key -> type (the fields of ModelVariant; each optional)."""
 
@@ -213,6 +217,12 @@ def _check_robot(robot, path) -> None:
                 f"valid: {', '.join(VARIANT_KEYS)}"
             )
         _typed(path, f"metadata.robot.variant.{key}", value, VARIANT_KEYS[key])
+    passive = variant.get("passive", PASSIVE_MODES[0])
+    if passive not in PASSIVE_MODES:
+        raise ResultFileError(
+            f"{path}: metadata.robot.variant.passive must be one of {', '.join(PASSIVE_MODES)}, "
+            f"got {passive!r}"
+        )
 
 
 def _bad_values(a: np.ndarray, rule: str) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 ``reduction`` locks the joints a task does not control, ``mount`` puts a fixed-base arm on a
 planar base body, ``presets`` names the example-robot-data robots, ``model`` ties them together
-in :class:`RobotModel`.
+in :class:`RobotModel`; ``passive`` turns the URDF's joint damping and friction into a torque.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from .coordinates import CoordinateMap, wrap_angle
 from .limits import JointLimits
 from .model import RobotModel
 from .mount import Mount
+from .passive import PassiveDynamics
 from .presets import PRESETS, RobotPreset
 from .variant import ModelVariant
 
@@ -20,6 +21,7 @@ __all__ = [
     "JointLimits",
     "ModelVariant",
     "Mount",
+    "PassiveDynamics",
     "RobotModel",
     "RobotPreset",
     "wrap_angle",

@@ -35,6 +35,7 @@ from .checks import check_model_physics, check_robot_arguments, check_urdf_file,
 from .coordinates import CoordinateMap
 from .limits import JointLimits, joint_limits
 from .mount import Mount, mounted_urdf
+from .passive import PassiveDynamics
 from .reduction import read_urdf_joints, reduce_model, shorten
 from .variant import ModelVariant
 
@@ -94,6 +95,18 @@ def _apply_variant(model, variant: ModelVariant, ee_frame_id: int) -> None:
             f"joint_mass_scale names unknown joint(s) {sorted(unknown)}; "
             f"joints: {', '.join(model.names[1:])}"
         )
+    unknown = set(variant.armature) - set(model.names[1:])
+    if unknown:
+        raise ConfigError(
+            f"armature names unknown joint(s) {sorted(unknown)}; joints: {shorten(model.names[1:])}"
+        )
+    for name, value in variant.armature.items():
+        joint = model.joints[model.getJointId(name)]
+        if joint.nv != 1:
+            raise ConfigError(
+                f"armature names {name!r}, a joint with {joint.nv} velocities; it needs 1"
+            )
+        model.armature[joint.idx_v] = value
     for jid in range(1, model.njoints):
         name = model.names[jid]
         default = 1.0 if name == "root_joint" else variant.mass_scale
@@ -149,6 +162,8 @@ class RobotModel:
         controlled_joints: Controlled joint names in model order.
         locked_joints: Locked joint -> value [rad or m] (mimic followers included).
         ee_frame_id: Pinocchio index of the end-effector frame.
+        passive: The joints' :class:`~smc_mm.robot.passive.PassiveDynamics` (the URDF's
+            damping and friction with ``variant.passive == "urdf"``, none otherwise).
         urdf_path: The URDF loaded (the generated one for a mounted arm).
         source_urdf: The URDF given (the arm's for a mounted arm).
 
@@ -233,6 +248,9 @@ class RobotModel:
             else:
                 names += [f"{self.model.names[jid]}_{i}" for i in range(j.nv)]
         self.coordinate_names: tuple[str, ...] = tuple(names)
+        self.passive = PassiveDynamics.from_model(
+            self.model, names, self.variant.passive, self.variant.friction_speed
+        )
 
     # -- construction helpers ----------------------------------------------------------
     @classmethod
@@ -291,6 +309,9 @@ class RobotModel:
                 "joint_mass_scale": dict(self.variant.joint_mass_scale),
                 "payload_mass": self.variant.payload_mass,
                 "payload_radius": self.variant.payload_radius,
+                "passive": self.variant.passive,
+                "friction_speed": self.variant.friction_speed,
+                "armature": dict(self.variant.armature),
             },
             "joints": list(self.controlled_joints),
             "locked": {k: v for k, v in self.locked_joints.items() if k not in mimic},

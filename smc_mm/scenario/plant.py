@@ -1,5 +1,8 @@
 """Scenario sections ``[actuators]``, ``[plant]``, ``[nominal]`` and ``[initial]``.
 
+``[plant]`` and ``[nominal]`` are model variants (:func:`read_variant`): masses, a payload,
+the URDF's passive joint dynamics (``passive``, ``friction_speed``) and rotor ``armature``.
+
 ``[actuators]`` names coordinates (``joint_1 = { kind = "torque_speed", stall = 34.67, slope =
 12.21 }``); kinds are ``torque_speed`` (stall, slope), ``constant`` (max), ``unlimited`` and
 ``urdf`` (the URDF's effort, ``model = "constant"`` or ``"dc_motor"``, see
@@ -15,6 +18,7 @@ from collections.abc import Mapping
 from ..actuators import ACTUATOR_MODELS, ActuatorLimits, TorqueSpeedLimit, UrdfLimit
 from ..errors import ConfigError
 from ..robot import ModelVariant
+from ..robot.passive import DEFAULT_FRICTION_SPEED, PASSIVE_MODES
 from .table import Table, checked
 
 __all__ = [
@@ -81,22 +85,42 @@ def resolve_actuators(robot, spec: Mapping[str, TorqueSpeedLimit | UrdfLimit]) -
     return ActuatorLimits.from_urdf(robot, overrides=overrides)
 
 
-def read_variant(tab: Table) -> ModelVariant:
-    """A model variant: mass scaling (global and per joint) and a payload at the end effector."""
-    scales = tab.get("joint_mass_scale", dict, {})
-    for joint, x in scales.items():
+def _numbers_by_name(tab: Table, key: str) -> dict[str, float]:
+    table = tab.get(key, dict, {})
+    for joint, x in table.items():
         if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise ConfigError(
-                f"{tab.source}: {tab.key('joint_mass_scale')}.{joint} must be a number, got {x!r}"
-            )
+            raise ConfigError(f"{tab.source}: {tab.key(key)}.{joint} must be a number, got {x!r}")
+    return {str(k): float(x) for k, x in table.items()}
+
+
+def read_variant(tab: Table) -> ModelVariant:
+    """A model variant (``[plant]`` or ``[nominal]``).
+
+    Keys: mass scaling (``mass_scale``, ``joint_mass_scale`` by joint), a payload at the end
+    effector (``payload_mass``, ``payload_radius``), ``passive = "urdf" | "none"`` (the URDF's
+    joint damping and friction act on the plant / are known to the controller; default
+    ``"urdf"``), ``friction_speed`` (the friction's regularisation speed v_s [rad/s or m/s])
+    and ``armature`` (rotor inertia by joint name [kg m^2 or kg]).
+    """
+    scales = _numbers_by_name(tab, "joint_mass_scale")
+    armature = _numbers_by_name(tab, "armature")
+    passive = tab.get("passive", str, "urdf")
+    if passive not in PASSIVE_MODES:
+        raise ConfigError(
+            f"{tab.source}: {tab.key('passive')} {passive!r} unknown; "
+            f"valid: {', '.join(PASSIVE_MODES)}"
+        )
     v = checked(
         tab.source,
         tab.path,
         lambda: ModelVariant(
             mass_scale=tab.get("mass_scale", float, 1.0),
-            joint_mass_scale={str(k): float(x) for k, x in scales.items()},
+            joint_mass_scale=scales,
             payload_mass=tab.get("payload_mass", float, 0.0),
             payload_radius=tab.get("payload_radius", float, 0.0),
+            passive=passive,
+            friction_speed=tab.get("friction_speed", float, DEFAULT_FRICTION_SPEED),
+            armature=armature,
         ),
     )
     tab.finish()
