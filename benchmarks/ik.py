@@ -22,7 +22,7 @@ import pinocchio as pin
 from smc_mm.ik import IKOptions
 from smc_mm.reference import joint_reference
 from smc_mm.robot import RobotModel
-from smc_mm.trajectories import CirclePath, StraightLinePath
+from smc_mm.trajectories import ArcPath, CirclePath, StraightLinePath
 
 ERD = Path(pin.__file__).parents[4] / "share" / "example-robot-data" / "robots"
 H = np.pi / 2
@@ -47,6 +47,9 @@ def cases():
     vertical = CirclePath((0.5, 0.1, 0.4), 0.2, 5.0, plane="xz")
     tilted = CirclePath((0.55, 0.0, 0.45), 0.15, 4.0, normal=(1.0, 0.0, 1.0))
     flat = CirclePath((0.85, 0.0, 0.3), 0.15, 5.0)
+    tiago = RobotModel.from_name("tiago")
+    arc = ArcPath(center=(0.0, 1.5), radius=1.5, speed=0.1, ramp_time=1.0)
+    gripper = CirclePath((0.65, 0.0, 0.85), 0.08, 4.0, normal=(1.0, 0.0, 0.0))
     return [
         (
             "UR5, planar base, vertical circle",
@@ -64,6 +67,8 @@ def cases():
             "pinocchio",
             IKOptions(orientation="initial"),
         ),
+        ("TIAGo reduced, base arc, vertical gripper circle", tiago, arc, gripper, "pinocchio",
+         IKOptions()),
         ("paper 2R, constrained solver", paper, line, flat, "pinocchio", IKOptions()),
         ("paper 2R, analytic", paper, line, flat, "analytic", IKOptions()),
     ]

@@ -61,6 +61,8 @@ import pinocchio as pin
 
 from ..errors import ConfigError, UnreachableError
 from ..trajectories.sample import PathSample, as_times
+from .curvature import chain_kinds
+from .derivatives import frame_state, kkt_matrices, path_derivatives, task_rows
 from .options import IKOptions, joint_bounds
 from .reach import closest_reach
 from .two_link import where
@@ -68,8 +70,6 @@ from .two_link import where
 __all__ = ["ConstrainedIK"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_FD_X = 1e-6  # central-difference step of the Jacobian curvature [rad or m]
-_FD_S = 2e-3  # second-difference step along the solution curve [s] (Richardson: and half)
 _MIN_SV_RATIO = 1e-6
 
 
@@ -112,6 +112,7 @@ class ConstrainedIK:
         self.w = self.options.posture_weight
         self.beta = self.options.limit_weight
         self.fid = robot.ee_frame_id
+        self.revolute = chain_kinds(robot, self.arm)
         self._set_rows(np.arange(3), None)
 
     # -- set-up ------------------------------------------------------------------------
@@ -198,59 +199,10 @@ class ConstrainedIK:
         top = self._grad(xa) + J[self.rows][:, self.arm].T @ lam
         return np.concatenate([top, self._residual(p, R, pstar)]), kin
 
-    def _jt_lam(self, z, lam) -> np.ndarray:
-        return self._kin(z)[2][self.rows][:, self.arm].T @ lam
-
     def _kkt(self, xa, lam, zb, kin) -> np.ndarray:
-        n, m = self.arm.size, lam.size
+        """The KKT matrix K = dF/d(x, lambda) at one point (curvature in closed form)."""
         _, R, J = kin
-        K = np.zeros((n + m, n + m))
-        H = np.diag(self._hess_diag(xa))
-        z = self._z(zb, xa)
-        for j, iv in enumerate(self.arm):
-            zp, zm = z.copy(), z.copy()
-            zp[iv] += _FD_X
-            zm[iv] -= _FD_X
-            H[:, j] += (self._jt_lam(zp, lam) - self._jt_lam(zm, lam)) / (2.0 * _FD_X)
-        K[:n, :n] = H
-        K[:n, n:] = J[self.rows][:, self.arm].T
-        K[n:, :n] = self._dr(R, J, self.arm)
-        return K
-
-    def _rate_rhs(self, xa, lam, zb, zbd, pd, kin) -> np.ndarray:
-        """Partial time derivative of F at fixed (x, lambda): base motion and target motion."""
-        _, R, J = kin
-        z = self._z(zb, xa)
-        zd = np.zeros(self.robot.nv)
-        zd[: self.nb] = zbd
-        v = self.robot.coords.velocity(z, zd)
-        dr = self._dr(R, J, slice(None)) @ v
-        dr[: self.prow.size] -= pd[self.prow]
-        if self.nb == 0:
-            return np.concatenate([np.zeros(self.arm.size), dr])
-        h = _FD_X / max(1.0, float(np.max(np.abs(zbd))))
-        zp, zm = z.copy(), z.copy()
-        zp[: self.nb] += h * zbd
-        zm[: self.nb] -= h * zbd
-        top = (self._jt_lam(zp, lam) - self._jt_lam(zm, lam)) / (2.0 * h)
-        return np.concatenate([top, dr])
-
-    def _accel_rhs(self, x, lam, xd, lamd, zb, zbd, zbdd, ee, k, F0) -> np.ndarray:
-        scale = max(1.0, float(np.max(np.abs(xd))), float(np.max(np.abs(zbd), initial=0.0)))
-        b = self.bounds
-        room = np.where(xd < 0, x - b.inner_lower, b.inner_upper - x)
-        with np.errstate(divide="ignore"):
-            fit = float(np.min(0.25 * room / np.abs(xd)))  # probes stay inside the bounds
-        s0 = min(_FD_S / scale, fit)
-        diffs = []
-        for s in (s0, 0.5 * s0):
-            out = -2.0 * F0
-            for sg in (s, -s):
-                pstar = ee.p[k] + sg * ee.v[k] + 0.5 * sg * sg * ee.a[k]
-                zbs = zb + sg * zbd + 0.5 * sg * sg * zbdd
-                out = out + self._F(x + sg * xd, lam + sg * lamd, zbs, pstar)[0]
-            diffs.append(out / (s * s))
-        return (4.0 * diffs[1] - diffs[0]) / 3.0  # Richardson: error O(s^4)
+        return kkt_matrices(self, J[None], R[None], lam[None], xa[None])[0]
 
     # -- position solvers ----------------------------------------------------------------
     def _step_limit(self, x, dx) -> float:
@@ -268,26 +220,35 @@ class ConstrainedIK:
         return bool(np.any(np.minimum(x - b.inner_lower, b.inner_upper - x) < 1e-10))
 
     def _newton(self, x, lam, zb, pstar, K, iters, max_step=np.inf):
-        """Newton on F = 0 from (x, lam); returns (x, lam, kin, converged)."""
+        """Newton on F = 0 from (x, lam); returns (x, lam, kin, converged).
+
+        With ``K`` None the KKT matrix is formed at every iterate (Newton); else ``K`` (the
+        inverse of a nearby one) is kept (chord Newton, linear convergence at the rate of
+        its distance to the true one) and a step that does not contract ends the attempt.
+        """
         n, tol = self.arm.size, self.options.tol
-        kin = None
-        for it in range(iters):
+        kin, last = None, np.inf
+        for _ in range(iters):
             F, kin = self._F(x, lam, zb, pstar)
-            if K is None or (it and it % 8 == 0):
-                K = self._kkt(x, lam, zb, kin)
-            try:
-                step = np.linalg.solve(K, -F)
-            except np.linalg.LinAlgError:
-                return x, lam, kin, False
+            if K is None:
+                try:
+                    step = np.linalg.solve(self._kkt(x, lam, zb, kin), -F)
+                except np.linalg.LinAlgError:
+                    return x, lam, kin, False
+            else:
+                step = -(K @ F)
             dx = step[:n]
             norm = float(np.max(np.abs(dx)))
+            if K is not None and norm > 0.5 * last:
+                return x, lam, kin, False  # the kept matrix is too far off
+            last = norm
             alpha = min(self._step_limit(x, dx), max_step / max(norm, 1e-300))
             x = x + alpha * dx
             lam = lam + alpha * step[n:]
             if alpha < 1.0 and self._pressed(x):
                 return x, lam, kin, False  # driven into a bound: the target needs more
             if alpha == 1.0 and norm <= tol and float(np.max(np.abs(F[n:]))) <= 10 * tol:
-                return x, lam, self._kin(self._z(zb, x)), True
+                return x, lam, kin, True
         return x, lam, kin, False
 
     def _polish(self, x, zb, pstar, iters):
@@ -334,42 +295,92 @@ class ConstrainedIK:
             t = as_times(t)
             if t.shape != (n_s,):
                 raise ConfigError(f"t must have shape ({n_s},), got {t.shape}")
-        n = self.arm.size
-        out = [np.empty((n_s, n)) for _ in range(3)]
         self._set_rows(np.arange(3), None)
-        x, lam, K, xd, xdd, lamd = self.rest.copy(), None, None, None, None, None
-        jerk = np.zeros(n)
-        for k in range(n_s):
-            zb, zbd, zbdd = zb_all[0][k], zb_all[1][k], zb_all[2][k]
-            when = where(k, t)
-            if k == 0:
-                x, lam, K, kin = self._first(x, zb, ee.p[0], when)
-            else:
-                dt = (t[k] - t[k - 1]) if t is not None else 0.0
-                guess = x + dt * (xd + dt * (0.5 * xdd + dt * jerk / 6.0))
-                b = self.bounds  # the guess may not cross a bound: go at most halfway there
-                guess = np.clip(guess, 0.5 * (x + b.inner_lower), 0.5 * (x + b.inner_upper))
-                lam_guess = lam + dt * lamd
-                xn, ln, kin, ok = self._newton(
-                    guess, lam_guess, zb, ee.p[k], K, self.options.max_iter
-                )
-                if not ok:
-                    xn, ln, kin, ok = self._polish(x, zb, ee.p[k], 4 * self.options.max_iter)
-                if not ok:
-                    self._unreachable(x, zb, ee.p[k], when)
-                x, lam = xn, ln
-                K = self._kkt(x, lam, zb, kin)
-            self._check(x, zb, ee.p[k], kin, when)
-            rhs = self._rate_rhs(x, lam, zb, zbd, ee.v[k], kin)
-            sol = np.linalg.solve(K, -rhs)
-            xd, lamd = sol[:n], sol[n:]
-            F0 = self._F(x, lam, zb, ee.p[k], kin)[0]
-            acc = np.linalg.solve(K, -self._accel_rhs(x, lam, xd, lamd, zb, zbd, zbdd, ee, k, F0))
-            if k and t is not None:
-                jerk = (acc[:n] - xdd) / (t[k] - t[k - 1])
-            xdd = acc[:n]
-            out[0][k], out[1][k], out[2][k] = x, xd, xdd
-        return PathSample(*out)
+        X, lam = self._positions(ee, zb_all, t)
+        frame = frame_state(self, self._configurations(X, zb_all[0]))
+        self._check(frame, ee.p, t)
+        xd, xdd = path_derivatives(self, X, lam, ee, zb_all, frame)
+        return PathSample(X, xd, xdd)
+
+    def _configurations(self, X, zb) -> np.ndarray:
+        Z = np.zeros((X.shape[0], self.robot.nv))
+        Z[:, : self.nb] = zb
+        Z[:, self.arm] = X
+        return self.robot.coords.configuration(Z)
+
+    def _positions(self, ee, zb_all, t):
+        """Arm coordinates and multipliers of every sample, in time order (module docs)."""
+        n_s, n = ee.p.shape[0], self.arm.size
+        X = np.empty((n_s, n))
+        x, lam, K, kin = self._first(self.rest.copy(), zb_all[0][0], ee.p[0], where(0, t))
+        Lam = np.empty((n_s, lam.size))
+        X[0], Lam[0] = x, lam
+        Kinv = np.linalg.inv(K)
+        b, iters = self.bounds, self.options.max_iter
+        steps = np.diff(t) if t is not None else np.zeros(max(n_s - 1, 0))
+        order = _orders(steps)
+        for k in range(1, n_s):
+            zb, pstar = zb_all[0][k], ee.p[k]
+            guess, lam_guess = _extrapolate(X, k, order[k]), _extrapolate(Lam, k, order[k])
+            x = X[k - 1]  # the guess may not cross a bound: go at most halfway there
+            guess = np.clip(guess, 0.5 * (x + b.inner_lower), 0.5 * (x + b.inner_upper))
+            xn, ln, ok = self._track(guess, lam_guess, zb, pstar, Kinv, iters)
+            if not ok:  # refresh the kept matrix at the last solution, then try again
+                kin = self._kin(self._z(zb_all[0][k - 1], x))
+                Kinv = np.linalg.inv(self._kkt(x, Lam[k - 1], zb_all[0][k - 1], kin))
+                xn, ln, kin, ok = self._newton(guess, lam_guess, zb, pstar, Kinv, iters)
+            if not ok:
+                xn, ln, kin, ok = self._polish(x, zb, pstar, 4 * iters)
+                if ok:
+                    Kinv = np.linalg.inv(self._kkt(xn, ln, zb, kin))
+            if not ok:
+                frame = frame_state(self, self._configurations(X[:k], zb_all[0][:k]))
+                self._check(frame, ee.p[:k], t)
+                self._unreachable(x, zb, pstar, where(k, t))
+            X[k], Lam[k] = xn, ln
+        return X, Lam
+
+    def _track(self, x, lam, zb, pstar, Kinv, iters):
+        """Chord Newton with the kept inverse Kinv, lean: the hot loop of :meth:`_positions`.
+
+        Same iteration and stopping rule as :meth:`_newton` with a kept matrix; anything
+        unusual (a step that does not contract or would leave the bounds) returns not
+        converged and :meth:`_positions` takes the careful path.
+        """
+        model, data, fid, coords = self.robot.model, self.robot.data, self.fid, self.robot.coords
+        n, tol, b = self.arm.size, self.options.tol, self.bounds
+        z = self._z(zb, x)
+        q = coords.configuration(z)
+        lin, zlin, ang = coords.q_lin, coords.z_lin, coords.z_ang
+        cos_i, sin_i = coords.cos_idx, coords.sin_idx
+        rows, prow, arm, rstar = self.rows, self.prow, self.arm, self._rstar
+        gap = float(np.min(np.minimum(x - b.inner_lower, b.inner_upper - x)))
+        last = np.inf
+        for _ in range(iters):
+            z[arm] = x
+            q[lin] = z[zlin]
+            if ang.size:
+                q[cos_i] = np.cos(z[ang])
+                q[sin_i] = np.sin(z[ang])
+            pin.computeJointJacobians(model, data, q)
+            M = pin.updateFramePlacement(model, data, fid)
+            A = pin.getFrameJacobian(model, data, fid, _LWA)[rows][:, arm]
+            g = self.w * (x - self.rest) + self.beta * (
+                1.0 / (b.inner_upper - x) - 1.0 / (x - b.inner_lower)
+            )
+            r = (M.translation - pstar)[prow]
+            if rstar is not None:
+                r = np.concatenate([r, pin.log3(rstar.T @ M.rotation)])
+            step = Kinv @ np.concatenate([g + A.T @ lam, r])
+            norm = float(np.max(np.abs(step[:n])))
+            if norm > 0.5 * last or norm > 0.5 * gap:
+                return x, lam, False
+            last = norm
+            x = x - step[:n]
+            lam = lam - step[n:]
+            if norm <= tol and float(np.max(np.abs(r))) <= 10 * tol:
+                return x, lam, True
+        return x, lam, False
 
     def _first(self, x, zb, pstar, when):
         """The first sample: choose the task rows and the orientation, reach, polish."""
@@ -390,24 +401,31 @@ class ConstrainedIK:
             self._unreachable(x, zb, pstar, when)
         return x, lam, self._kkt(x, lam, zb, kin), kin
 
-    def _check(self, x, zb, pstar, kin, when) -> None:
+    def _check(self, frame, pstar, t) -> None:
         """The rows the arm cannot move must already match; the task must not be singular."""
-        p, R, J = kin
+        J, P, R = frame
         off = self._off
-        if off.size and np.max(np.abs((p - pstar)[off])) > 1e-9:
-            d = float(np.linalg.norm((p - pstar)[off]))
+        far = np.zeros(P.shape[0], dtype=bool)
+        if off.size:
+            far = np.max(np.abs((P - pstar)[:, off]), axis=1) > 1e-9
+        s = np.linalg.svd(task_rows(self, J, R)[:, :, self.arm], compute_uv=False)
+        singular = s[:, -1] <= _MIN_SV_RATIO * s[:, 0]
+        if not (np.any(far) or np.any(singular)):
+            return
+        k = int(np.argmax(far | singular))
+        when = where(k, t)
+        if far[k]:
+            d = float(np.linalg.norm((P[k] - pstar[k])[off]))
             raise UnreachableError(
                 f"end-effector target out of reach at {when}: it is {d:.4g} m off the set the "
                 f"arm can reach (the arm cannot move its end effector along world "
                 f"{', '.join('xyz'[i] for i in off)})"
             )
-        s = np.linalg.svd(self._dr(R, J, self.arm), compute_uv=False)
-        if s[-1] <= _MIN_SV_RATIO * s[0]:
-            raise UnreachableError(
-                f"end-effector target at a singular arm configuration at {when}: "
-                f"singular-value ratio {s[-1] / s[0]:.2e} of the task Jacobian "
-                f"< {_MIN_SV_RATIO:.0e}"
-            )
+        raise UnreachableError(
+            f"end-effector target at a singular arm configuration at {when}: "
+            f"singular-value ratio {s[k, -1] / s[k, 0]:.2e} of the task Jacobian "
+            f"< {_MIN_SV_RATIO:.0e}"
+        )
 
     def _unreachable(self, x, zb, pstar, when) -> None:
         from .reach import unreachable_message
@@ -416,3 +434,32 @@ class ConstrainedIK:
 
     def __repr__(self) -> str:
         return f"ConstrainedIK({self.options!r})"
+
+
+def _orders(steps: np.ndarray) -> np.ndarray:
+    """How many of the rows before sample k lie on an even grid ending at t_k (1 to 4)."""
+    n_s = steps.size + 1
+    order = np.ones(n_s, dtype=np.intp)
+    for k in range(2, n_s):
+        h = steps[k - 1]
+        same = 1
+        while h > 0.0 and same < min(k, 4) and abs(steps[k - 1 - same] - h) <= 1e-9 * h:
+            same += 1
+        order[k] = same if h > 0.0 else 0
+    order[1] = 1 if n_s > 1 and steps[0] > 0.0 else 0
+    return order
+
+
+def _extrapolate(X: np.ndarray, k: int, order: int) -> np.ndarray:
+    """Guess of row k from the ``order`` rows before it on an even grid (:func:`_orders`).
+
+    Cubic through four rows (error h^4 times the fourth derivative), lower order where the
+    last steps differ, the last row where the time stands still.
+    """
+    if order >= 4:
+        return 4.0 * X[k - 1] - 6.0 * X[k - 2] + 4.0 * X[k - 3] - X[k - 4]
+    if order == 3:
+        return 3.0 * X[k - 1] - 3.0 * X[k - 2] + X[k - 3]
+    if order == 2:
+        return 2.0 * X[k - 1] - X[k - 2]
+    return X[k - 1].copy()
