@@ -139,10 +139,11 @@ class ConstrainedIK:
                     f"posture names unknown joint {name!r}; arm joints: {', '.join(b.names)}"
                 )
             rest[b.names.index(name)] = value
-        span = np.where(b.bounded, b.inner_upper - b.inner_lower, 0.0)
-        lo, hi = b.inner_lower + 0.01 * span, b.inner_upper - 0.01 * span
-        middle = 0.5 * (b.inner_lower + b.inner_upper)
-        return np.where(b.bounded & ((rest < lo) | (rest > hi)), middle, rest)
+        lo, hi = np.where(b.bounded, b.inner_lower, 0.0), np.where(b.bounded, b.inner_upper, 0.0)
+        span = hi - lo  # zero on unbounded (continuous) joints: no inf - inf
+        middle = 0.5 * (lo + hi)
+        outside = (rest < lo + 0.01 * span) | (rest > hi - 0.01 * span)
+        return np.where(b.bounded & outside, middle, rest)
 
     def _set_rows(self, prow: np.ndarray, rstar: np.ndarray | None) -> None:
         """Task rows: kept position rows, then the angular rows when an orientation is held."""

@@ -24,8 +24,9 @@ def closest_reach(ik, x, zb, pstar, iters: int = 300):
 
     """
     b = ik.bounds
-    lo = np.where(b.bounded, b.inner_lower + 1e-9 * (b.inner_upper - b.inner_lower), -np.inf)
-    hi = np.where(b.bounded, b.inner_upper - 1e-9 * (b.inner_upper - b.inner_lower), np.inf)
+    span = np.where(b.bounded, b.inner_upper, 0.0) - np.where(b.bounded, b.inner_lower, 0.0)
+    lo = np.where(b.bounded, b.inner_lower + 1e-9 * span, -np.inf)  # no inf - inf: span 0
+    hi = np.where(b.bounded, b.inner_upper - 1e-9 * span, np.inf)
     x = np.clip(np.asarray(x, dtype=float), lo, hi)
     mu = 1e-4
 
