@@ -65,12 +65,14 @@ from .curvature import chain_kinds
 from .derivatives import frame_state, kkt_matrices, path_derivatives, task_rows
 from .options import IKOptions, joint_bounds
 from .reach import closest_reach
+from .sample_newton import hermite, newton_all
 from .two_link import where
 
 __all__ = ["ConstrainedIK"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _MIN_SV_RATIO = 1e-6
+_COARSE = 0.02  # spacing of the samples followed one by one [s] (sample_newton)
 
 
 class ConstrainedIK:
@@ -297,10 +299,11 @@ class ConstrainedIK:
             if t.shape != (n_s,):
                 raise ConfigError(f"t must have shape ({n_s},), got {t.shape}")
         self._set_rows(np.arange(3), None)
-        X, lam = self._positions(ee, zb_all, t)
-        frame = frame_state(self, self._configurations(X, zb_all[0]))
+        X, lam, frame = self._all_positions(ee, zb_all, t)
+        if frame is None:
+            frame = frame_state(self, self._configurations(X, zb_all[0]))
         self._check(frame, ee.p, t)
-        xd, xdd = path_derivatives(self, X, lam, ee, zb_all, frame)
+        xd, xdd, _, _ = path_derivatives(self, X, lam, ee, zb_all, frame)
         return PathSample(X, xd, xdd)
 
     def _configurations(self, X, zb) -> np.ndarray:
@@ -308,6 +311,41 @@ class ConstrainedIK:
         Z[:, : self.nb] = zb
         Z[:, self.arm] = X
         return self.robot.coords.configuration(Z)
+
+    def _all_positions(self, ee, zb_all, t):
+        """Positions and multipliers of every sample: coarse, interpolated, Newton at once.
+
+        :mod:`smc_mm.ik.sample_newton`; returns ``(X, lam, frame or None)``.  A path too short
+        or too coarse for it, unordered times, or any trouble (a coarse node out of reach, a
+        sample Newton does not settle) is solved sample by sample on the fine grid instead.
+        """
+        n_s = ee.p.shape[0]
+        stride = 0
+        if t is not None and n_s > 1:
+            dt = float(np.median(np.diff(t)))
+            stride = int(round(_COARSE / dt)) if dt > 0.0 else 0
+        if stride < 2 or n_s < 4 * stride:
+            return *self._positions(ee, zb_all, t), None
+        c = np.unique(np.r_[np.arange(0, n_s, stride), n_s - 1])
+        tc = t[c]
+        if np.any(np.diff(tc) <= 0.0):
+            return *self._positions(ee, zb_all, t), None
+        sub = PathSample(ee.p[c], ee.v[c], ee.a[c])
+        zbc = [a[c] for a in zb_all]
+        try:
+            Xc, Lc = self._positions(sub, zbc, tc)
+            frame = frame_state(self, self._configurations(Xc, zbc[0]))
+            self._check(frame, sub.p, tc)
+        except UnreachableError:
+            return *self._positions(ee, zb_all, t), None
+        xd, xdd, ld, ldd = path_derivatives(self, Xc, Lc, sub, zbc, frame)
+        guess = hermite(tc, Xc, xd, xdd, t), hermite(tc, Lc, ld, ldd, t)
+        b = self.bounds
+        x0 = np.clip(guess[0], b.inner_lower + 1e-9, b.inner_upper - 1e-9)
+        out = newton_all(self, x0, guess[1], zb_all[0], ee.p)
+        if out is None:
+            return *self._positions(ee, zb_all, t), None
+        return out
 
     def _positions(self, ee, zb_all, t):
         """Arm coordinates and multipliers of every sample, in time order (module docs)."""

@@ -69,6 +69,13 @@ def chain_kinds(robot, arm: np.ndarray) -> np.ndarray:
     return np.array(revolute, dtype=bool)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products along axis 1 of (N, 3, k) arrays (b may broadcast, (N, 3, 1))."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
+
+
 def curvature(J: np.ndarray, L: np.ndarray, revolute: np.ndarray):
     r"""Curvature M (module formula) and the vectors :math:`T_a` of every sample.
 
@@ -83,11 +90,11 @@ def curvature(J: np.ndarray, L: np.ndarray, revolute: np.ndarray):
     """
     lin, ang = J[:, :3, :], J[:, 3:, :]
     lp, lw = L[:, :3, None], L[:, 3:, None]
-    T = np.cross(lin, lp, axis=1) + np.cross(ang, lw, axis=1)  # (N, 3, n)
+    U = _cross(lin, lp)  # J_lin_b x L_p
+    T = U + _cross(ang, lw)  # (N, 3, n)
     axis = np.where(revolute, 1.0, 0.0)[None, None, :] * ang  # omega_b of revolute b, else 0
-    early = np.einsum("nka,nkb->nab", T, axis)  # omega_b . T_a
-    U = np.cross(lin, lp, axis=1)  # J_lin_b x L_p
-    late = np.einsum("nka,nkb->nab", axis, U)  # omega_a . (J_lin_b x L_p), zero for prismatic a
+    early = np.matmul(T.transpose(0, 2, 1), axis)  # omega_b . T_a
+    late = np.matmul(axis.transpose(0, 2, 1), U)  # omega_a . (J_lin_b x L_p), zero for prismatic a
     n = J.shape[2]
     lower = np.tril(np.ones((n, n), dtype=bool))  # b <= a
     return np.where(lower, early, late), T

@@ -51,7 +51,7 @@ def task_rows(ik, J, R):
     rows = J[:, ik.prow, :]
     if ik._rstar is None:
         return rows
-    return np.concatenate([rows, np.einsum("nji,njk->nik", R, J[:, 3:, :])], axis=1)
+    return np.concatenate([rows, np.matmul(R.transpose(0, 2, 1), J[:, 3:, :])], axis=1)
 
 
 def _multipliers(ik, lam):
@@ -123,7 +123,8 @@ def path_derivatives(ik, X, lam, ee, base, frame):
             rotations (N, 3, 3).
 
     Returns:
-        ``(xd, xdd)``: rates and accelerations, each (N, n).
+        ``(xd, xdd, lamd, lamdd)``: rates and accelerations (N, n), and those of the
+        multipliers (N, m).
 
     """
     robot, coords, arm, nb = ik.robot, ik.robot.coords, ik.arm, ik.nb
@@ -148,7 +149,7 @@ def path_derivatives(ik, X, lam, ee, base, frame):
         _, T = curvature(Ja, L, ik.revolute)
         rhs[:, :n] = yaw_rate[:, None] * T[:, 2, :]
         vb = coords.velocity(Z, Zd)
-        rhs[:, n:] = np.einsum("nik,nk->ni", dr, vb)
+        rhs[:, n:] = np.matmul(dr, vb[..., None])[..., 0]
     rhs[:, n : n + ik.prow.size] -= ee.v[:, ik.prow]
     sol = _solve(K, rhs)
     xd, lamd = sol[:, :n], sol[:, n:]
@@ -164,7 +165,9 @@ def path_derivatives(ik, X, lam, ee, base, frame):
         acc[k, :3], acc[k, 3:] = a.linear, a.angular
     task = (acc[:, :3] - ee.a)[:, ik.prow]
     if ik._rstar is not None:
-        task = np.concatenate([task, np.einsum("nji,nj->ni", R, acc[:, 3:])], axis=1)
+        task = np.concatenate(
+            [task, np.matmul(R.transpose(0, 2, 1), acc[:, 3:, None])[..., 0]], axis=1
+        )
     b = ik.bounds
     with np.errstate(divide="ignore", invalid="ignore"):
         third = np.where(
@@ -178,10 +181,13 @@ def path_derivatives(ik, X, lam, ee, base, frame):
         Zs = Z + s * Zd + 0.5 * s * s * Zdd
         Js = _jacobians(ik, coords.configuration(Zs))[:, :, arm]
         Ms, Ts = curvature(Js, L + s * _multipliers(ik, lamd), ik.revolute)
-        slope = np.einsum("nab,nb->na", Ms, xd) + np.einsum("nia,ni->na", Js[:, ik.rows], lamd)
+        slope = (
+            np.matmul(Ms, xd[..., None])[..., 0]
+            + np.matmul(Js[:, ik.rows].transpose(0, 2, 1), lamd[..., None])[..., 0]
+        )
         if nb:
             slope += (yaw_rate + s[:, 0] * zbdd[:, 2])[:, None] * Ts[:, 2, :]
         slopes.append(slope)
     top = ik.beta * third * xd * xd + (slopes[0] - slopes[1]) / (2.0 * h)
     sol = _solve(K, np.concatenate([top, task], axis=1))
-    return xd, sol[:, :n]
+    return xd, sol[:, :n], lamd, sol[:, n:]
