@@ -17,7 +17,7 @@ Layers, each importing only those below it:
 3. control and simulation: :mod:`~smc_mm.controllers`, :mod:`~smc_mm.integrators`,
    :mod:`~smc_mm.rolling_plant` (the diff-drive plant),
    :mod:`~smc_mm.simulator` (with :mod:`~smc_mm.simulation_inputs`), and beside it the batched
-   lockstep engine :mod:`~smc_mm.batch` (its vectorised lanes in :mod:`~smc_mm.batch_lanes`);
+   lockstep engine :mod:`~smc_mm.batch` (both on the law engine :mod:`~smc_mm.engine`);
 4. scenarios and reports: :mod:`~smc_mm.scenario`, :mod:`~smc_mm.templates` (``smc-mm init``),
    :mod:`~smc_mm.runner`, :mod:`~smc_mm.output_dir` (transactional output folders),
    :mod:`~smc_mm.report`, :mod:`~smc_mm.paper`, :mod:`~smc_mm.sweep` (sweeps: case lists, the

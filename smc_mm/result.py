@@ -69,6 +69,9 @@ class SimulationResult:
             wheels).
         metadata: JSON-serialisable description: ``robot`` (rebuilds the model), ``controller``,
             ``actuators``, ``simulation``, ``scenario``, library versions.
+        controller_state: The control law's state histories by name (integrals, adaptive
+            gains, ...; :attr:`smc_mm.laws.Law.state_names`), each (N, nv) per coordinate;
+            empty for a law without state.
     """
 
     t: np.ndarray
@@ -90,6 +93,7 @@ class SimulationResult:
     coordinate_names: tuple[str, ...]
     arm_index: np.ndarray
     metadata: dict[str, Any] = field(default_factory=dict)
+    controller_state: dict[str, np.ndarray] = field(default_factory=dict)
 
     # -- convenience -------------------------------------------------------------------
     @property
@@ -144,11 +148,15 @@ class SimulationResult:
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
         check_arrays(arrays, np.asarray(self.arm_index), len(self.coordinate_names), path)
         arrays["arm_index"] = np.asarray(self.arm_index, dtype=np.int64)
+        state = {str(k): np.asarray(x, dtype=float) for k, x in self.controller_state.items()}
+        _check_state(state, len(self.t), len(self.coordinate_names), path)
+        arrays.update({_STATE_PREFIX + k: x for k, x in state.items()})
         header = {
             "format": "smc_mm.SimulationResult",
             "format_version": FORMAT_VERSION,
             "coordinate_names": list(self.coordinate_names),
             "metadata": self.metadata,
+            "controller_state": list(state),
         }
         try:
             text = json.dumps(header)
@@ -212,6 +220,15 @@ class SimulationResult:
                     raise ResultFileError(f"{path}: result file lacks the array {missing[0]!r}")
                 arrays = {name: npz[name] for name in _ARRAYS}
                 arm_raw = npz["arm_index"]
+                state_names = header.get("controller_state", [])
+                if not isinstance(state_names, list) or not all(
+                    isinstance(x, str) and _STATE_PREFIX + x in npz.files for x in state_names
+                ):
+                    raise ResultFileError(
+                        f"{path}: header field controller_state must list the file's "
+                        f"controller-state arrays, got {state_names!r}"
+                    )
+                state = {x: npz[_STATE_PREFIX + x] for x in state_names}
         except ResultFileError:
             raise
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
@@ -220,7 +237,14 @@ class SimulationResult:
             raise ResultFileError(f"{path}: header nests too deeply to read") from None
         arrays, arm_index = check_arrays(arrays, arm_raw, len(names), path)
         check_angular(metadata, len(names), path)
-        result = cls(**arrays, coordinate_names=names, arm_index=arm_index, metadata=metadata)
+        _check_state(state, len(arrays["t"]), len(names), path)
+        result = cls(
+            **arrays,
+            coordinate_names=names,
+            arm_index=arm_index,
+            metadata=metadata,
+            controller_state={k: x.astype(float) for k, x in state.items()},
+        )
         robot = _robot_if_available(result, path)
         if robot is not None:
             check_against_robot(result, robot, path)
@@ -230,6 +254,19 @@ class SimulationResult:
         n = len(self.t)
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if n else "empty"
         return f"SimulationResult(N={n}, t={span}, coordinates={list(self.coordinate_names)})"
+
+
+_STATE_PREFIX = "controller_state/"
+
+
+def _check_state(state: dict, n: int, nv: int, path) -> None:
+    """ResultFileError unless every controller-state history is a float (n, nv) array."""
+    for name, x in state.items():
+        if x.dtype.kind not in "fiu" or x.shape != (n, nv):
+            raise ResultFileError(
+                f"{path}: controller_state {name!r} must be an ({n}, {nv}) float array, got "
+                f"{x.dtype} of shape {x.shape}"
+            )
 
 
 def _robot_if_available(result: SimulationResult, path: Path):

@@ -16,19 +16,19 @@ sampled on the control grid before the loop starts and recorded in the result's 
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ._validate import check_int, check_number, check_str
 from .actuators import ActuatorLimits
-from .controllers import Controller
-from .errors import ConfigError, SimulationDivergedError
-from .integrators import INTEGRATORS, PlantStepper, semi_implicit_euler
+from .controllers import Controller, LawController
+from .engine import Lane, run
+from .engine.outcome import Runaway, assemble, check_reference, run_metadata, torque_error
+from .errors import ConfigError
+from .integrators import INTEGRATORS, PlantStepper
 from .memory import available_memory, format_bytes, run_memory
 from .result import SimulationResult
 from .robot import RobotModel
@@ -39,7 +39,7 @@ from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs
 if TYPE_CHECKING:
     from .reference import JointReference
 
-__all__ = ["SimulationConfig", "initial_state", "simulate"]
+__all__ = ["SimulationConfig", "engine_lane", "initial_state", "plant_stepper", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -190,7 +190,7 @@ def simulate(
         actuators = ActuatorLimits.unlimited(plant.coordinate_names)
     t = config.time_grid()
     n = len(t)
-    _check_reference(reference, t, nv, config)
+    check_reference(reference, t, nv, config)
     if q0 is None or v0 is None:
         q_init, v_init = initial_state(plant, reference)
         q0 = q_init if q0 is None else q0
@@ -204,75 +204,41 @@ def simulate(
                 f"slip {np.round(slip, 6).tolist()} m/s; build it as robot.rolling.velocity(nu)"
             )
 
-    stepper = plant_stepper(plant, actuators, config)
     names = plant.coordinate_names
     D = None if disturbance is None else disturbance.sample(t, names)
     dQ, dV = (None, None) if noise is None else noise.sample(n, names)
-    # q and v are fresh arrays every step (integrate and `v + a` allocate), so the loop
-    # keeps references and stacks them once at the end; tau may be Pinocchio's reused buffer.
-    Qs: list[np.ndarray] = []
-    Vs: list[np.ndarray] = []
-    TAU = np.empty((n, nv))
-    # References as lists of float rows: the controllers' per-step arithmetic runs on floats.
-    rows = getattr(reference, "rows", None)
-    if rows is None:
-        rows = tuple(
-            np.asarray(a, dtype=float).tolist() for a in (reference.z, reference.zd, reference.zdd)
-        )
-    zr, zdr, zddr = rows
-    h = config.dt
-    vmax2 = config.max_speed**2
-    runaway = _Runaway(plant, config)
-    cap, capped = runaway.cap, runaway.capped
-    absolute, less = np.abs, np.less
-    compute = controller.compute
-    integrate = stepper.integrate
-    acceleration = stepper.acceleration
-    fast = config.integrator == "semi_implicit_euler" and config.substeps == 1
-    noisy = dQ is not None or dV is not None
-    step = stepper.step
-    substeps = config.substeps
-    last = n - 1
-    q_append, v_append = Qs.append, Vs.append
+    key = plant.variant
+    lane = engine_lane(controller, key, q, v, dQ, dV, D)
+    nominals = {key: controller.model}
     wall_start = time.perf_counter()
-    for k in range(n):
-        q_append(q)
-        v_append(v)
-        if not k & 15:  # cheap runaway check every 16 steps; the exact time is found below
-            vv = v.dot(v)
-            if not vv < vmax2 or (capped and not less(absolute(v), cap).all()):
-                runaway.raise_at(t, np.array(Qs), np.array(Vs))
-        if noisy:  # the controller reads q (+) dq, v + dv
-            qm = q if dQ is None else integrate(q, dQ[k])
-            vm = v if dV is None else v + dV[k]
-            tau = compute(qm, vm, zr[k], zdr[k], zddr[k])
-        else:
-            tau = compute(q, v, zr[k], zdr[k], zddr[k])
-        TAU[k] = tau
-        if k == last:
-            break
-        d = None if D is None else D[k]
-        if fast:
-            q, v = semi_implicit_euler(q, v, acceleration(q, v, tau, d), h, integrate)
-        else:
-            q, v = step(q, v, tau, h, substeps, d)
-    Q = np.array(Qs)
-    V = np.array(Vs)
-    vv = V[-1].dot(V[-1])
-    if not vv < vmax2 or (capped and not less(absolute(V[-1]), cap).all()):
-        runaway.raise_at(t, Q, V)
-    error = _torque_error(t, TAU)
+    out = run(plant, [lane], reference, actuators, config, {key: plant}, nominals)
+    runaway = Runaway(plant, config)
+    if 0 in out.stopped:
+        k = out.stopped[0]
+        runaway.raise_at(t[: k + 1], out.Q[0, : k + 1], out.V[0, : k + 1])
+    Q, V, TAU = out.Q[0], out.V[0], out.TAU[0]
+    error = torque_error(t, TAU)
     if error is not None:
         raise error
-    loop_s = time.perf_counter() - wall_start
-    meta = _run_metadata(disturbance, noise, metadata)
-    result = _assemble(plant, controller, reference, actuators, config, t, Q, V, TAU, meta)
+    meta = run_metadata(disturbance, noise, metadata)
+    result = assemble(
+        plant, controller.describe(), reference, actuators, config, t, Q, V, TAU, out.S[0],
+        out.X[0], meta,
+    )  # fmt: skip
     result.metadata["timing"] = {
-        "loop_s": loop_s,
+        "loop_s": out.loop_s,
         "total_s": time.perf_counter() - wall_start,
         "steps": n,
     }
     return result
+
+
+def engine_lane(controller, nominal_key, q0, v0, dq=None, dv=None, d=None) -> Lane:
+    """The engine's :class:`~smc_mm.engine.Lane` for a controller: its law, or its compute()."""
+    if isinstance(controller, LawController):
+        return Lane(controller.law, controller.params, None, nominal_key, nominal_key, q0, v0,
+                    dq, dv, d)  # fmt: skip
+    return Lane(None, None, controller.compute, nominal_key, nominal_key, q0, v0, dq, dv, d)
 
 
 def plant_stepper(plant: RobotModel, actuators: ActuatorLimits, config: SimulationConfig):
@@ -291,139 +257,4 @@ def plant_stepper(plant: RobotModel, actuators: ActuatorLimits, config: Simulati
         actuators.slope,
         config.integrator,
         None if cm.planar is None else cm.planar[1],
-    )
-
-
-def _check_reference(reference, t, nv, config) -> None:
-    """ConfigError unless the reference is sampled on the control grid t with width nv."""
-    n = len(t)
-    if reference.z.shape != (n, nv) or not np.allclose(reference.t, t, atol=1e-9):
-        raise ConfigError(
-            f"reference has {len(reference.t)} samples of width {reference.z.shape[1:]} ; "
-            f"the control grid needs {n} samples of width ({nv},) at {config.control_rate} Hz"
-        )
-
-
-class _Runaway:
-    """The runaway thresholds of a run: max_speed on |v|, a multiple of each URDF speed limit."""
-
-    def __init__(self, plant: RobotModel, config: SimulationConfig) -> None:
-        self.max_speed = config.max_speed
-        self.factor = config.velocity_limit_factor
-        self.names = plant.coordinate_names
-        self.limit = np.asarray(plant.joint_limits.velocity, dtype=float)
-        with np.errstate(invalid="ignore"):
-            self.cap = self.factor * self.limit  # inf where the URDF gives no speed limit
-        self.capped = bool(np.any(np.isfinite(self.cap)))
-
-    def raise_at(self, t, Q, V):
-        """Raise at the first recorded sample whose state is non-finite or too fast."""
-        finite = np.all(np.isfinite(Q), axis=1) & np.all(np.isfinite(V), axis=1)
-        with np.errstate(invalid="ignore", over="ignore"):
-            speed2 = np.einsum("ij,ij->i", V, V)
-            over = np.abs(V) >= self.cap
-        bad = ~finite | ~(speed2 < self.max_speed**2) | np.any(over, axis=1)
-        k = int(np.argmax(bad))
-        where = f"simulation diverged at t = {t[k]:.4f} s"
-        if not finite[k]:
-            raise SimulationDivergedError(f"{where}: state is not finite")
-        if over[k].any():
-            i = int(np.argmax(np.abs(V[k]) / self.cap))
-            raise SimulationDivergedError(
-                f"{where}: {self.names[i]} speed {abs(V[k, i]):.3g} exceeds "
-                f"{self.factor:g} x its URDF velocity limit {self.limit[i]:g} "
-                f"(velocity_limit_factor)"
-            )
-        vk = np.abs(V[k])
-        peak = float(vk.max())
-        speed = peak * math.sqrt(float(np.sum((vk / peak) ** 2)))  # |v| without overflow
-        if math.isinf(self.max_speed):  # then only an overflow of |v|^2 stops the run
-            raise SimulationDivergedError(
-                f"{where}: |v| = {speed:.3g} is too large to integrate (|v|^2 overflows "
-                f"float64; max_speed = inf)"
-            )
-        raise SimulationDivergedError(
-            f"{where}: |v| = {speed:.3g} exceeds max_speed = {self.max_speed:g}"
-        )
-
-
-def describe_plant(plant: RobotModel, actuators: ActuatorLimits) -> dict:
-    """The plant-side descriptions a result's metadata holds."""
-    return {
-        "robot": plant.describe(),
-        "actuators": actuators.describe(),
-        "joint_limits": plant.joint_limits.describe(),
-    }
-
-
-def _torque_error(t, TAU) -> SimulationDivergedError | None:
-    """The error for the first control instant whose commanded torque is not finite, if any."""
-    finite = np.all(np.isfinite(TAU), axis=1)
-    if finite.all():
-        return None
-    bad = int(np.argmax(~finite))
-    return SimulationDivergedError(f"controller returned a non-finite torque at t = {t[bad]:.4f} s")
-
-
-def _run_metadata(disturbance, noise, metadata) -> dict:
-    """A run's robustness inputs (described) followed by the caller's metadata."""
-    return {
-        "disturbance": None if disturbance is None else disturbance.describe(),
-        "noise": None if noise is None else noise.describe(),
-        **(metadata or {}),
-    }
-
-
-def _assemble(
-    plant, controller, reference, actuators, config, t, Q, V, TAU, metadata, described=None
-):
-    """The SimulationResult of a run.
-
-    ``described`` may hold the plant-side descriptions (:func:`describe_plant`) already
-    computed: a batch shares them between its cases.
-    """
-    cm = plant.coords
-    z = cm.coordinates(Q)
-    zd = cm.rates(Q, V)
-    limit = actuators.envelope(V)
-    applied = actuators.apply(TAU, V)
-    e = cm.error(z, reference.z)
-    s = controller.sliding_variables(e, zd - reference.zd)
-    nb = plant.base.nv
-    base_pose = np.zeros((len(t), 3))
-    if nb:
-        base_pose[:] = z[:, :3]
-    shared = described if described is not None else describe_plant(plant, actuators)
-    meta = {
-        "robot": shared["robot"],
-        "controller": controller.describe(),
-        "actuators": shared["actuators"],
-        "joint_limits": shared["joint_limits"],
-        "simulation": asdict(config),
-        "angular": cm.angular.tolist(),
-        "versions": {"pinocchio": pin.__version__, "numpy": np.__version__},
-    }
-    meta.update(metadata or {})
-    return SimulationResult(
-        t=t,
-        q=Q,
-        v=V,
-        z=z,
-        zd=zd,
-        z_ref=np.asarray(reference.z),
-        zd_ref=np.asarray(reference.zd),
-        zdd_ref=np.asarray(reference.zdd),
-        tau_cmd=TAU,
-        tau_applied=applied,
-        tau_limit=limit,
-        s=s,
-        ee_pos=plant.frame_positions(Q),
-        ee_ref=np.asarray(reference.ee.p),
-        base_pose=base_pose,
-        base_ref=np.asarray(reference.base.p),
-        coordinate_names=plant.coordinate_names,
-        # the joints driven by actuators: the arm, and a diff-drive base's wheels (so their
-        # torques, angles and limits appear in the figures and metrics like the arm's)
-        arm_index=plant.actuated_v_index if plant.rolling is not None else plant.arm_v_index,
-        metadata=meta,
     )

@@ -342,31 +342,6 @@ def test_bad_batch_arguments_are_config_errors(paper):
         simulate_batch(robot, ref, limits, CONFIG, [BatchCase(z_offset=(0.1, 0.1))])
 
 
-def test_per_lane_path_is_the_single_run(paper, monkeypatch):
-    """The per-lane path (for base kinds with no vectorised law) reproduces simulate's runs.
-
-    Forced on the paper robot: the smooth disturbed noisy case and the mass-error variant
-    agree to 1e-9 (contracting loops, see test_smooth_cases_equal_their_single_runs), the
-    chaotic saturated (100, 100) case in its statistics (its last bits may differ by
-    machine), and a runaway lane gets simulate's very error.
-    """
-    import smc_mm.batch as batch_module
-
-    monkeypatch.setattr(batch_module, "_vectorised", lambda robot: False)
-    robot, ref, limits = paper
-    config = SimulationConfig(duration=0.4, max_speed=50.0, velocity_limit_factor=math.inf)
-    boom = BatchCase("smc", SmcGains(50.0, 10.0), disturbance=Disturbance(constant=2000.0))
-    cases = [SATURATED_CASES[2], SMOOTH_CASES[4], boom, SMOOTH_CASES[3]]
-    batch = simulate_batch(robot, ref, limits, config, cases)
-    with pytest.raises(SimulationDivergedError) as runaway:
-        single(robot, ref, limits, config, boom)
-    assert isinstance(batch[2], SimulationDivergedError)
-    assert str(batch[2]) == str(runaway.value)
-    assert_same_statistics(batch[0], single(robot, ref, limits, config, cases[0]), "(100, 100)")
-    for i in (1, 3):
-        assert_same_run(batch[i], single(robot, ref, limits, config, cases[i]), atol=1e-9)
-
-
 def test_diff_drive_cases_run_batched_as_their_single_runs():
     """A differential-drive robot runs batched (per-lane path) as simulate runs it.
 

@@ -263,11 +263,10 @@ def test_yaw_error_is_wrapped(planar, yaw, yaw_ref):
 
 
 @pytest.mark.parametrize("which", ["continuous", "continuous_fixed", "tiago_wheels"])
-def test_continuous_joints_take_the_float_fast_path(request, which):
-    """Continuous joints stay on the float fast path, and its torque is the law's (random)."""
+def test_continuous_joints_torque_is_the_laws(request, which):
+    """With continuous joints (angles from (cos, sin) pairs) the torque is the law's (random)."""
     robot = request.getfixturevalue(which)
     ctrl = SlidingModeController(robot, SmcGains(30.0, 8.0, 0.1, "tanh"))
-    assert ctrl._fast and not ctrl._plain_arm
     rng = np.random.default_rng(5)
     for _ in range(5):
         q, v, (z_ref, zd_ref, zdd_ref) = _random_state(robot, rng)

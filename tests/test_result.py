@@ -23,7 +23,7 @@ from smc_mm.trajectories import CirclePath, StraightLinePath
 ARRAYS = [
     f.name
     for f in dataclasses.fields(SimulationResult)
-    if f.name not in ("coordinate_names", "arm_index", "metadata")
+    if f.name not in ("coordinate_names", "arm_index", "metadata", "controller_state")
 ]
 
 

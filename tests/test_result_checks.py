@@ -57,7 +57,7 @@ def test_the_tables_cover_the_result_and_the_variant():
     arrays = {
         f.name
         for f in dataclasses.fields(SimulationResult)
-        if f.name not in ("coordinate_names", "arm_index", "metadata")
+        if f.name not in ("coordinate_names", "arm_index", "metadata", "controller_state")
     }
     assert set(ARRAY_RULES) == arrays
     assert set(VARIANT_KEYS) == {f.name for f in dataclasses.fields(ModelVariant)}

@@ -6,13 +6,14 @@
 
 from __future__ import annotations
 
-from .base import Controller
+from .base import Controller, LawController
 from .computed_torque import ComputedTorqueController, PDGains
 from .smc import SlidingModeController, SmcGains
 
 __all__ = [
     "ComputedTorqueController",
     "Controller",
+    "LawController",
     "PDGains",
     "SlidingModeController",
     "SmcGains",

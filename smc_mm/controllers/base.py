@@ -1,34 +1,38 @@
-r"""The controller interface.
+r"""The controller interface, and the controllers that run a law of :mod:`smc_mm.laws`.
 
 A controller owns a *nominal* robot model (what it believes the robot is; it may differ from
 the simulated plant) and maps the measured state (q, v) and the reference sample
 :math:`(z_d, \dot z_d, \ddot z_d)` at one control instant to generalized forces :math:`\tau`.
 
-Both controllers here are model-based: they choose a desired acceleration :math:`u` of the
-tracked coordinates and realise it through the nominal inverse dynamics (the paper's Eq. 12)
+The model-based ones choose a desired acceleration :math:`u` of the tracked coordinates and
+realise it through the nominal inverse dynamics (the paper's Eq. 12)
 
 .. math:: \tau = \hat M(q)\, \dot v(u) + \hat h(q, v) = \mathrm{RNEA}_{\hat{}}(q, v, \dot v(u)),
 
 where :math:`\dot v(u)` converts coordinate accelerations to Pinocchio's (see
 :meth:`smc_mm.robot.CoordinateMap.tangent_acceleration`).  One RNEA call gives
 :math:`\hat M \dot v + \hat h` without forming :math:`\hat M`.
+
+:class:`LawController` is a thin wrapper on a :class:`~smc_mm.laws.Law`: its :meth:`compute`
+calls the same compiled kernels as the engine (:mod:`smc_mm.engine.kernels`), and
+:func:`smc_mm.simulate` runs its law on the engine directly.  Any other subclass of
+:class:`Controller` is called through :meth:`Controller.compute` at every step.
 """
 
 from __future__ import annotations
 
 import abc
-import math
-from operator import sub as _sub
 
 import numpy as np
 import pinocchio as pin
 
 from .._validate import check_instance
+from ..engine import kernels as kn
+from ..engine.layout import layout
+from ..errors import ArgumentTypeError
 from ..robot import RobotModel
 
-__all__ = ["Controller"]
-
-_TWO_PI = 2.0 * math.pi
+__all__ = ["Controller", "LawController"]
 
 
 class Controller(abc.ABC):
@@ -50,21 +54,9 @@ class Controller(abc.ABC):
         self.model = model
         self._pin_model = model.model
         self._pin_data = model.model.createData()
-        cm = model.coords
-        self._nv = model.nv
-        self.sliding: list[float] = [float("nan")] * model.nv
-        # Fast path: optional planar root first, then 1-dof and continuous joints in any order.
-        self._planar = cm.planar is not None
-        segments = cm.joint_segments()
-        self._fast = segments is not None
-        self._nb = 3 if self._planar else 0
-        # With no continuous joint the arm coordinates are one slice of q; else the segments
-        # give them, and the e entries of the continuous joints are wrapped like the yaw.
-        self._plain_arm = segments is None or all(kind == 0 for kind, _, _ in segments)
-        self._segments = segments or ()
-        self._wrap = [int(z) for z in cm.z_ang if not (self._planar and z == 2)]
-        self._cm = cm
-        self._base_state: tuple | None = None  # (q, v, c, s, vx, vy, wz) of tracking_error
+        nq, nv = model.nq, model.nv
+        self._nv = nv
+        self.sliding: list[float] = [float("nan")] * nv
         # A diff-drive base: errors and feedback in reduced coordinates (controllers/rolling.py).
         self._rolling = None
         if getattr(model, "rolling", None) is not None:
@@ -72,61 +64,41 @@ class Controller(abc.ABC):
 
             self._rolling = RollingFeedback(model, self._pin_model, self._pin_data)
         # Coordinates the law acts on (a diff-drive base's root has no surface: it is unactuated)
-        self._active = (
-            model.actuated_v_index.tolist() if self._rolling is not None else list(range(self._nv))
-        )
+        active = model.actuated_v_index if self._rolling is not None else np.arange(nv)
+        self._cols = np.asarray(active, dtype=np.int64)
+        # One-lane buffers of the engine's kernels (see smc_mm.engine.kernels).
+        self._lay = layout(model.model, model.coords)
+        self._planar = model.coords.planar is not None
+        self._Q = np.zeros((1, nq))
+        self._V = np.zeros((1, nv))
+        self._Qm = np.zeros((1, nq))
+        self._W = np.zeros((kn.N_WORK, 1, nv))
+        self._R = np.zeros((3, 1, nv))
+        self._IN = np.zeros((1, 1, nv))
+        self._inp = np.array([[-1, -1, -1, 0, 0]], dtype=np.int64)
 
     # -- errors in tracked coordinates ------------------------------------------------
-    # The per-step helpers work on Python floats: for 5-10 coordinates numpy's per-call
-    # overhead (~0.3 us a ufunc) costs more than the arithmetic, and the control loop
-    # must stay within a few microseconds (see benchmarks/step_time.py).
+    def _measure(self, q, v, z_ref, zd_ref, zdd_ref) -> None:
+        self._Q[0] = q
+        self._V[0] = v
+        R = self._R
+        R[0, 0], R[1, 0], R[2, 0] = z_ref, zd_ref, zdd_ref
+        kn.measure(0, self._Q, self._V, self._Qm, self._W, self._IN, self._inp, R, self._lay)
+
     def tracking_error(self, q, v, z_ref, zd_ref) -> tuple[list[float], list[float]]:
         """Errors e = z - z_d (angles wrapped to [-pi, pi)) and edot = zdot - zdot_d.
 
         Args:
             q: Configuration (nq,).
             v: Pinocchio velocity (nv,).
-            z_ref: Reference coordinates (list or array of nv floats).
-            zd_ref: Reference rates (list or array of nv floats).
+            z_ref: Reference coordinates (nv floats).
+            zd_ref: Reference rates (nv floats).
 
         Returns:
             Two lists of nv floats.
         """
-        if not isinstance(z_ref, list):
-            z_ref = np.asarray(z_ref, dtype=float).tolist()
-            zd_ref = np.asarray(zd_ref, dtype=float).tolist()
-        if not self._fast:
-            cm = self._cm
-            e = cm.error(cm.coordinates(q), np.asarray(z_ref))
-            return e.tolist(), (cm.rates(q, v) - np.asarray(zd_ref)).tolist()
-        ql = q.tolist()
-        vl = v.tolist()
-        nb = self._nb
-        if self._plain_arm:
-            za = ql[4:] if nb else ql
-        else:
-            atan2 = math.atan2
-            za = []
-            for kind, a, b in self._segments:
-                if kind:
-                    za.append(atan2(ql[a + 1], ql[a]))
-                else:
-                    za += ql[a:b]
-        if nb:
-            c, s = ql[2], ql[3]
-            vx, vy = vl[0], vl[1]
-            self._base_state = (q, v, c, s, vx, vy, vl[2])  # reused by inverse_dynamics
-            dpsi = (math.atan2(s, c) - z_ref[2] + math.pi) % _TWO_PI - math.pi
-            e = [ql[0] - z_ref[0], ql[1] - z_ref[1], dpsi]
-            e += map(_sub, za, z_ref[3:])
-            ed = [c * vx - s * vy - zd_ref[0], s * vx + c * vy - zd_ref[1]]
-            ed += map(_sub, vl[2:], zd_ref[2:])
-        else:
-            e = list(map(_sub, za, z_ref))
-            ed = list(map(_sub, vl, zd_ref))
-        for i in self._wrap:  # continuous joints: compare modulo 2 pi
-            e[i] = (e[i] + math.pi) % _TWO_PI - math.pi
-        return e, ed
+        self._measure(q, v, z_ref, zd_ref, 0.0)
+        return self._W[kn.E, 0].tolist(), self._W[kn.ED, 0].tolist()
 
     def reference_errors(self, q, v, z_ref, zd_ref, zdd_ref):
         """Errors and desired acceleration (e, edot, zdd_d), three lists of nv floats.
@@ -137,36 +109,43 @@ class Controller(abc.ABC):
         """
         if self._rolling is not None:
             return self._rolling.errors(q, v, z_ref, zd_ref, zdd_ref)
-        e, ed = self.tracking_error(q, v, z_ref, zd_ref)
-        if not isinstance(zdd_ref, list):
-            zdd_ref = np.asarray(zdd_ref, dtype=float).tolist()
-        return e, ed, zdd_ref
+        self._measure(q, v, z_ref, zd_ref, zdd_ref)
+        W = self._W
+        return W[kn.E, 0].tolist(), W[kn.ED, 0].tolist(), W[kn.ZDD, 0].tolist()
+
+    def _errors(self, q, v, z_ref, zd_ref, zdd_ref) -> None:
+        """The errors into the one-lane work rows (E, ED, ZDD)."""
+        if self._rolling is None:
+            self._measure(q, v, z_ref, zd_ref, zdd_ref)
+            return
+        W = self._W
+        self._V[0] = v
+        W[kn.VM, 0] = v
+        W[kn.E, 0], W[kn.ED, 0], W[kn.ZDD, 0] = self._rolling.errors(q, v, z_ref, zd_ref, zdd_ref)
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
         """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
 
-        A list ``u`` is modified in place.  On the fast path the base rotation and velocity
-        are reused from a :meth:`tracking_error` call on the same ``q`` and ``v`` objects
-        (the same state), else read from ``q`` and ``v``.  On a diff-drive base, Eq. 12 in
-        reduced coordinates: tau = S^T RNEA(q, v, S u) (root entries 0).
+        On a diff-drive base, Eq. 12 in reduced coordinates: tau = S^T RNEA(q, v, S u) (root
+        entries 0).
         """
         if self._rolling is not None:
-            return self._rolling.inverse_dynamics(q, v, u)
+            return self._rolling.inverse_dynamics(q, v, list(np.asarray(u, dtype=float)))
+        W = self._W
+        W[kn.U, 0] = u
+        return self._dynamics(q, v)
+
+    def _dynamics(self, q, v) -> np.ndarray:
+        """RNEA of the nominal model at (q, v) for the coordinate accelerations in W[U]."""
+        W = self._W
         if self._planar:
-            if self._fast and isinstance(u, list):
-                state = self._base_state
-                self._base_state = None
-                if state is not None and state[0] is q and state[1] is v:
-                    c, s, vx, vy, w = state[2:]
-                else:
-                    ql, vl = q.tolist(), v.tolist()
-                    c, s, vx, vy, w = ql[2], ql[3], vl[0], vl[1], vl[2]
-                ax, ay = u[0], u[1]
-                u[0] = c * ax + s * ay + w * vy
-                u[1] = -s * ax + c * ay - w * vx
-            else:
-                u = self._cm.tangent_acceleration(q, v, np.asarray(u, dtype=float))
-        return pin.rnea(self._pin_model, self._pin_data, q, v, np.array(u, dtype=float))
+            self._Qm[0] = q
+            W[kn.VM, 0] = v
+            kn.tangent(self._Qm, W, self._lay)
+            a = W[kn.A, 0]
+        else:
+            a = W[kn.U, 0]
+        return pin.rnea(self._pin_model, self._pin_data, q, v, a)
 
     # -- interface ---------------------------------------------------------------------
     @abc.abstractmethod
@@ -202,3 +181,47 @@ class Controller(abc.ABC):
     @abc.abstractmethod
     def describe(self) -> dict:
         """Plain data describing the law and its gains."""
+
+
+class LawController(Controller):
+    """A controller that runs one law of :mod:`smc_mm.laws` (subclasses set :attr:`law`).
+
+    Args:
+        model: The controller's nominal model.
+        gains: An instance of ``law.gains_type``.
+
+    Attributes:
+        gains: Those gains.
+        params: The law's parameter block (n_params, nv) (:meth:`smc_mm.laws.Law.params`).
+
+    :meth:`compute` evaluates the law on one state with the controller state at its initial
+    value (zero-order hold step 0): a law with state is meant to run on the engine.
+    """
+
+    law: type = None  # type: ignore[assignment]
+
+    def __init__(self, model: RobotModel, gains) -> None:
+        super().__init__(model)
+        kind = self.law.gains_type
+        if not isinstance(gains, kind):
+            raise ArgumentTypeError(f"gains must be {kind.__name__}, got {type(gains).__name__}")
+        self.gains = gains
+        self.params = self.law.params(gains, model.nv)
+        self._P = np.ascontiguousarray(self.params[None])
+        self._X = np.zeros((1, len(self.law.state_names), model.nv))
+
+    def compute(self, q, v, z_ref, zd_ref, zdd_ref) -> np.ndarray:
+        """Torque of the law at one state (see the law's module docs)."""
+        self._errors(q, v, z_ref, zd_ref, zdd_ref)
+        W = self._W
+        self.law.step(W[kn.E], W[kn.ED], W[kn.ZDD], self._P, self._X, 0.0, self._cols,
+                      W[kn.U], W[kn.S])  # fmt: skip
+        self.sliding = W[kn.S, 0].tolist()
+        if self._rolling is not None:
+            return self._rolling.inverse_dynamics(q, v, W[kn.U, 0].tolist())
+        return self._dynamics(q, v)
+
+    def describe(self) -> dict:
+        """Law name, gains per coordinate, and the nominal model."""
+        return {**self.law.describe(self.gains, self.model.nv),
+                "nominal_model": self.model.describe()}  # fmt: skip

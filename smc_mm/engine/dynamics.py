@@ -1,0 +1,114 @@
+"""Pinocchio's dynamics for groups of lanes that share a model variant.
+
+A batch's lanes may carry different plant and nominal models (mass scale, payload).  One
+:class:`DynamicsGroup` per variant runs ``pin.rneaInParallel`` / ``pin.abaInParallel`` on a
+``pin.ModelPool`` for several lanes (a pool holds one model per *thread*, not per lane, so
+lanes with different masses cannot share a call), and ``pin.rnea`` / ``pin.aba`` for a lane
+alone.  ABA always runs in Pinocchio's WORLD convention (the one its parallel ABA uses), so a
+lane's floating-point operations do not depend on the group it lands in; ``pin.rnea`` and the
+parallel RNEA run the same algorithm.  A differential drive's plant is the constrained forward
+dynamics, lane by lane (:class:`RollingGroup`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["DynamicsGroup", "RollingGroup", "groups"]
+
+_WORLD = pin.Convention.WORLD
+
+
+class DynamicsGroup:
+    """Lanes that share one Pinocchio model.
+
+    Args:
+        rows: Lane indices: ``slice(None)`` for every lane, an index array for several, an
+            int for a lane alone in its group.
+        model: The Pinocchio model.
+        threads: Threads of the parallel calls.
+
+    Attributes:
+        data: Data of the single-lane calls (its ``tau`` and ``ddq`` hold their results).
+    """
+
+    def __init__(self, rows, model, threads: int) -> None:
+        self.rows = rows
+        self.model = model
+        self.data = model.createData()
+        self.threads = threads
+        self.pool = None if isinstance(rows, int) else pin.ModelPool(model, threads)
+
+    def rnea(self, Q, V, A, out) -> None:
+        """Out[rows] = RNEA(Q, V, A)[rows]."""
+        r = self.rows
+        if self.pool is None:
+            out[r] = pin.rnea(self.model, self.data, Q[r], V[r], A[r])
+        elif isinstance(r, slice):
+            pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
+        else:
+            res = np.empty((len(r), A.shape[1]))
+            pin.rneaInParallel(self.threads, self.pool, Q[r].T, V[r].T, A[r].T, res.T)
+            out[r] = res
+
+    def aba(self, Q, V, T, out) -> None:
+        """Out[rows] = ABA(Q, V, T)[rows] in the WORLD convention."""
+        r = self.rows
+        if self.pool is None:
+            out[r] = pin.aba(self.model, self.data, Q[r], V[r], T[r], _WORLD)
+        elif isinstance(r, slice):
+            pin.abaInParallel(self.threads, self.pool, Q.T, V.T, T.T, out.T)
+        else:
+            res = np.empty((len(r), T.shape[1]))
+            pin.abaInParallel(self.threads, self.pool, Q[r].T, V[r].T, T[r].T, res.T)
+            out[r] = res
+
+
+class RollingGroup:
+    r"""Lanes of one diff-drive plant variant: :math:`\dot v = S\dot\nu` of the rolling plant.
+
+    ``pin.forwardDynamics`` with the no-slip constraint :math:`A v = 0` per lane (see
+    :mod:`smc_mm.rolling_plant`); the applied force's root entries are the disturbance only.
+    """
+
+    def __init__(self, rows, model, projection) -> None:
+        self.rows = [int(r) for r in np.atleast_1d(rows)]
+        self.model = model
+        self.data = model.createData()
+        self.A = np.asarray(projection.A, dtype=float)
+        self.zero3 = np.zeros(self.A.shape[0])
+
+    def aba(self, Q, V, T, out) -> None:
+        """Out[rows] = the constrained plant's acceleration under applied forces T."""
+        m, d, A, z = self.model, self.data, self.A, self.zero3
+        for i in self.rows:
+            out[i] = pin.forwardDynamics(m, d, Q[i], V[i], T[i], A, z, 0.0)
+
+
+def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> list:
+    """One group per distinct key (model variant), in order of first appearance.
+
+    Args:
+        keys: Each lane's variant key.
+        models: Key -> :class:`~smc_mm.robot.RobotModel`.
+        threads: Threads of the parallel calls.
+        rolling: Build :class:`RollingGroup` (a diff-drive plant) instead.
+    """
+    order: dict = {}
+    for lane, key in enumerate(keys):
+        order.setdefault(key, []).append(lane)
+    out = []
+    for key, lanes in order.items():
+        robot = models[key]
+        if len(lanes) == 1:
+            rows = lanes[0]
+        elif len(lanes) == len(keys):
+            rows = slice(None)
+        else:
+            rows = np.asarray(lanes, dtype=np.intp)
+        if rolling:
+            out.append(RollingGroup(lanes, robot.model, robot.rolling))
+        else:
+            out.append(DynamicsGroup(rows, robot.model, threads))
+    return out

@@ -1,0 +1,293 @@
+r"""The law engine: N lanes stepped in lockstep, the same code for a single run (N = 1).
+
+Per control instant :math:`t_k`, for every active lane (:mod:`smc_mm.engine.kernels`):
+
+1. measured state (noise) and tracking errors on the manifold (:func:`~.kernels.measure`); on a
+   differential drive the reduced-coordinate errors of
+   :class:`~smc_mm.controllers.rolling.RollingFeedback` replace them, lane by lane;
+2. the law's kernel per law group (:meth:`smc_mm.laws.Law.step`): u, s and the controller
+   state at :math:`t_{k+1}` (zero-order hold);
+3. the tangent acceleration (:func:`~.kernels.tangent`) and the nominal RNEA per model-variant
+   group (:mod:`smc_mm.engine.dynamics`): :math:`\tau = \hat M \dot v(u) + \hat h` (Eq. 12);
+4. the actuator clip of Eq. 23 plus the disturbance (:func:`~.kernels.clip`);
+5. the plant's ABA (WORLD convention) per group and one step on the manifold: semi-implicit
+   Euler in one kernel (:func:`~.kernels.advance`), or :func:`smc_mm.integrators.advance`
+   (RK4, substeps) with the compiled :func:`~.kernels.integrate`; the runaway check every 16
+   steps and at the end, as :func:`smc_mm.simulator.simulate` documents.
+
+A lane found running away is dropped from the lockstep at that sample; the others go on.  No
+operation mixes lanes, so a lane's bits do not depend on N or on the lanes around it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..integrators import advance as advance_scheme
+from . import kernels as kn
+from .dynamics import groups
+from .layout import layout
+
+__all__ = ["EngineRun", "Lane", "run"]
+
+
+@dataclass
+class Lane:
+    """One case for the engine.
+
+    Attributes:
+        law: The :class:`~smc_mm.laws.Law` class, or ``None`` for a generic controller.
+        params: The law's parameter block (n_params, nv) (``Law.params``).
+        compute: A generic controller's ``compute(q, v, z_ref, zd_ref, zdd_ref)`` (law ``None``).
+        plant: Key of the plant model in ``run``'s ``plants``.
+        nominal: Key of the nominal model in ``run``'s ``nominals``.
+        q0, v0: Initial state (nq,), (nv,).
+        dq, dv: Measurement-noise series (n, nv) or ``None``.
+        d: Disturbance series (n, nv) [N, N m] or ``None``.
+    """
+
+    law: type | None
+    params: np.ndarray | None
+    compute: Callable | None
+    plant: Hashable
+    nominal: Hashable
+    q0: np.ndarray
+    v0: np.ndarray
+    dq: np.ndarray | None = None
+    dv: np.ndarray | None = None
+    d: np.ndarray | None = None
+
+
+@dataclass
+class EngineRun:
+    """What the engine recorded, per lane (case-major histories).
+
+    Attributes:
+        Q, V: States (N, n, nq), (N, n, nv).
+        TAU: Commanded forces (N, n, nv).
+        S: Sliding variables (N, n, nv) (NaN where the law has none).
+        X: Per lane, the controller state history by name: {name: (n, nv)}.
+        stopped: Lane -> the sample at which it was found running away.
+        loop_s: Wall time of the loop [s].
+    """
+
+    Q: np.ndarray
+    V: np.ndarray
+    TAU: np.ndarray
+    S: np.ndarray
+    X: list = field(default_factory=list)
+    stopped: dict = field(default_factory=dict)
+    loop_s: float = 0.0
+
+
+class _LawGroup:
+    """The active lanes of one law: their rows, parameters, state and state history."""
+
+    def __init__(self, law, lanes, rows, P, X, Xh, gids, compute=None) -> None:
+        self.law, self.lanes, self.rows = law, lanes, rows
+        self.P, self.X, self.Xh, self.gids = P, X, Xh, gids
+        self.compute = compute
+
+
+def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1) -> EngineRun:
+    """Simulate the lanes (see module docs).
+
+    Args:
+        robot: The :class:`~smc_mm.robot.RobotModel` (structure shared by every lane).
+        lanes: The :class:`Lane` list.
+        reference: Joint reference sampled on ``config.time_grid()``.
+        actuators: :class:`~smc_mm.actuators.ActuatorLimits` of every lane's plant.
+        config: :class:`~smc_mm.simulator.SimulationConfig`.
+        plants: Plant models: key -> :class:`~smc_mm.robot.RobotModel`.
+        nominals: Nominal (controller) models: key -> :class:`~smc_mm.robot.RobotModel`.
+        threads: Threads of Pinocchio's parallel calls.
+    """
+    t = config.time_grid()
+    n, N, nq, nv = len(t), len(lanes), robot.nq, robot.nv
+    rolling = robot.rolling is not None
+    lay = layout(robot.model, robot.coords)
+    R = np.ascontiguousarray(np.stack([reference.z, reference.zd, reference.zdd]), dtype=float)
+    series, inp = [], np.full((N, 5), -1, dtype=np.int64)
+    for i, lane in enumerate(lanes):
+        for j, x in enumerate((lane.dq, lane.dv, lane.d)):
+            if x is not None:
+                inp[i, j] = len(series)
+                series.append(np.asarray(x, dtype=float))
+        inp[i, 3], inp[i, 4] = i, 0
+    IN = np.ascontiguousarray(np.stack(series)) if series else np.zeros((1, 1, nv))
+    lim = np.empty((4, nv))
+    lim[0] = [x.stall for x in actuators.limits]
+    lim[1] = [x.slope for x in actuators.limits]
+    lim[2] = 1.0
+    if rolling:
+        lim[2, :3] = 0.0  # the unactuated root
+    with np.errstate(invalid="ignore"):
+        cap = config.velocity_limit_factor * np.asarray(robot.joint_limits.velocity, float)
+    lim[3] = np.where(np.isnan(cap), np.inf, cap)
+    cfg = np.array([config.dt, config.max_speed**2])
+    out = EngineRun(
+        Q=np.empty((N, n, nq)), V=np.empty((N, n, nv)), TAU=np.empty((N, n, nv)),
+        S=np.empty((N, n, nv)), X=[{} for _ in lanes],
+    )  # fmt: skip
+    cols = (robot.actuated_v_index if rolling else np.arange(nv)).astype(np.int64)
+    feedback = {}
+    if rolling:
+        from ..controllers.rolling import RollingFeedback
+
+        for key, m in nominals.items():
+            feedback[key] = RollingFeedback(m, m.model, m.model.createData())
+        ref_rows = [R[j].tolist() for j in range(3)]
+    euler = config.integrator == "semi_implicit_euler" and config.substeps == 1
+
+    Q = np.array([lane.q0 for lane in lanes], dtype=float).reshape(N, nq)
+    V = np.array([lane.v0 for lane in lanes], dtype=float).reshape(N, nv)
+    active = np.arange(N)
+
+    def build(active, Q, V, prev=None):
+        """The buffers, groups and law state of the active lanes."""
+        na = len(active)
+        st = {"Q": Q, "V": V, "Qm": np.empty((na, nq)), "W": np.zeros((kn.N_WORK, na, nv))}
+        st["inp"] = np.ascontiguousarray(inp[active])
+        act = [lanes[i] for i in active]
+        st["nom"] = (
+            [] if act[0].law is None else groups([x.nominal for x in act], nominals, threads)
+        )
+        st["plant"] = groups([x.plant for x in act], plants, threads, rolling)
+        st["fb"] = [feedback[x.nominal] for x in act] if rolling else []
+        laws = {}
+        for j, x in enumerate(act):
+            laws.setdefault(x.law if x.law is not None else ("compute", id(x.compute)), []).append(
+                j
+            )
+        st["laws"] = []
+        for key, rows_l in laws.items():
+            rows = slice(None) if len(rows_l) == na else np.asarray(rows_l, dtype=np.intp)
+            cases = active[rows_l]
+            if prev is not None and key in prev:
+                old = prev[key]
+                pos = np.searchsorted(old.lanes, cases)
+                g = _LawGroup(old.law, cases, rows, old.P[pos], old.X[pos], old.Xh, old.gids[pos])
+            elif isinstance(key, tuple):
+                g = _LawGroup(None, cases, rows, None, None, None, None, act[rows_l[0]].compute)
+            else:
+                P = np.ascontiguousarray(np.stack([lanes[i].params for i in cases]))
+                g = _LawGroup(key, cases, rows, P, None, None, np.arange(len(cases)))
+            st["laws"].append((key, g))
+        return st
+
+    st = build(active, Q, V)
+    W = st["W"]
+    histories = []  # (state names, lanes, (lanes, n, n_state, nv) history) of each law group
+    # The controller state at t_0 from the errors measured at t_0.
+    _errors(0, st, IN, R, lay, ref_rows if rolling else None)
+    for key, g in st["laws"]:
+        if g.law is None:
+            continue
+        r = g.rows
+        g.X = np.ascontiguousarray(g.law.initial_state(g.P, W[kn.E][r], W[kn.ED][r]), dtype=float)
+        if g.X.shape[1]:
+            g.Xh = np.empty((len(g.lanes), n) + g.X.shape[1:])
+            histories.append((g.law.state_names, g.lanes.copy(), g.Xh))
+    stopped = out.stopped
+    wall = time.perf_counter()
+    bad = kn.record(0, Q, V, cfg, lim, st["inp"], out.Q, out.V, True)
+    k = 0
+    while True:
+        if bad:
+            flags = st["inp"][:, 4]
+            for lane in active[flags == 1].tolist():
+                stopped[lane] = k
+            keep = flags == 0
+            active = active[keep]
+            if not len(active):
+                break
+            prev = dict(st["laws"])
+            st = build(active, st["Q"][keep], st["V"][keep], prev)
+            W = st["W"]
+        Q, V, inp_a = st["Q"], st["V"], st["inp"]
+        T = _command(k, st, IN, R, lay, cfg, cols, rolling, ref_rows if rolling else None)
+        kn.clip(k, T, V, W, lim, IN, inp_a, out.TAU, out.S)
+        if k == n - 1:
+            break
+        if euler:
+            for g in st["plant"]:
+                g.aba(Q, V, W[kn.APP], W[kn.ACC])
+            bad = kn.advance(k, Q, V, W[kn.ACC], cfg, lay, lim, inp_a, out.Q, out.V)
+        else:
+
+            def acc(q, v, T=T, k=k, st=st):
+                kn.clip(k, T, v, st["W"], lim, IN, st["inp"], out.TAU, out.S)
+                a = np.empty_like(v)
+                for g in st["plant"]:
+                    g.aba(q, v, st["W"][kn.APP], a)
+                return a
+
+            def integrate(q, d):
+                res = np.empty_like(q)
+                kn.integrate(lay, q, np.ascontiguousarray(d), res)
+                return res
+
+            pv = None if robot.coords.planar is None else robot.coords.planar[1]
+            q1, v1 = advance_scheme(config.integrator, Q, V, config.dt, config.substeps, acc,
+                                    integrate, pv)  # fmt: skip
+            Q[:] = q1
+            V[:] = v1
+            check = (k + 1) % 16 == 0 or k + 1 == n - 1
+            bad = kn.record(k + 1, Q, V, cfg, lim, inp_a, out.Q, out.V, check)
+        k += 1
+    out.loop_s = time.perf_counter() - wall
+    for names, cases, Xh in histories:
+        for j, lane in enumerate(cases.tolist()):
+            out.X[lane] = {name: Xh[j, :, r] for r, name in enumerate(names)}
+    return out
+
+
+def _errors(k, st, IN, R, lay, ref_rows) -> None:
+    """Measured state and errors into the work rows (step 1 of the module docs)."""
+    W, Qm = st["W"], st["Qm"]
+    kn.measure(k, st["Q"], st["V"], Qm, W, IN, st["inp"], R, lay)
+    if ref_rows is not None:
+        zr, zdr, zddr = ref_rows[0][k], ref_rows[1][k], ref_rows[2][k]
+        for j, fb in enumerate(st["fb"]):
+            e, ed, zdd = fb.errors(Qm[j], W[kn.VM, j], zr, zdr, zddr)
+            W[kn.E, j], W[kn.ED, j], W[kn.ZDD, j] = e, ed, zdd
+
+
+def _command(k, st, IN, R, lay, cfg, cols, rolling, ref_rows):
+    """The commanded forces of every active lane at sample k (steps 1-3 of the module docs)."""
+    W, Qm = st["W"], st["Qm"]
+    _errors(k, st, IN, R, lay, ref_rows)
+    h = cfg[0]
+    for _, g in st["laws"]:
+        if g.law is None:  # a generic controller (simulate only: one lane)
+            W[kn.TAU, 0] = g.compute(Qm[0], W[kn.VM, 0].copy(), R[0, k], R[1, k], R[2, k])
+            W[kn.S, 0] = np.asarray(getattr(g.compute.__self__, "sliding", np.nan), float)
+            return W[kn.TAU]
+        if g.Xh is not None:
+            g.Xh[g.gids, k] = g.X
+        r = g.rows
+        if isinstance(r, slice):
+            g.law.step(W[kn.E], W[kn.ED], W[kn.ZDD], g.P, g.X, h, cols, W[kn.U], W[kn.S])
+        else:
+            u = np.empty((len(r), W.shape[2]))
+            s = np.empty_like(u)
+            e, ed, zdd = (np.ascontiguousarray(W[j][r]) for j in (kn.E, kn.ED, kn.ZDD))
+            g.law.step(e, ed, zdd, g.P, g.X, h, cols, u, s)
+            W[kn.U][r] = u
+            W[kn.S][r] = s
+    if rolling:
+        for j, fb in enumerate(st["fb"]):
+            W[kn.TAU, j] = fb.inverse_dynamics(Qm[j], W[kn.VM, j], W[kn.U, j].tolist())
+        return W[kn.TAU]
+    if lay[0, 1] >= 0:
+        kn.tangent(Qm, W, lay)
+        a = W[kn.A]
+    else:
+        a = W[kn.U]
+    for g in st["nom"]:
+        g.rnea(Qm, W[kn.VM], a, W[kn.TAU])
+    return W[kn.TAU]
