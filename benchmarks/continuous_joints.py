@@ -102,12 +102,11 @@ def main() -> None:
     for _ in range(args.repeat):
         for label, robot in rows:
             runs[label] += step_times(robot, args.steps, 1)
-    print(f"{'model':40s} {'nq':>3s} {'nv':>3s} {'fast':>5s} {'us/step':>8s}")
+    print(f"{'model':40s} {'nq':>3s} {'nv':>3s} {'us/step':>8s}")
     med = {}
     for label, robot in rows:
-        fast = SlidingModeController(robot, SmcGains(lam=1.0, k=1.0, boundary=1.0))._fast
         med[label] = statistics.median(runs[label]) * 1e6
-        print(f"{label:40s} {robot.nq:3d} {robot.nv:3d} {str(fast):>5s} {med[label]:8.1f}")
+        print(f"{label:40s} {robot.nq:3d} {robot.nv:3d} {med[label]:8.1f}")
     cont, rev, locked = (med[rows[i][0]] for i in (2, 3, 1))
     print(
         f"continuous / revolute wheels: {cont / rev:.2f}x; continuous wheels / wheels locked: "

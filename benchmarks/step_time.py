@@ -7,10 +7,14 @@ Prints medians over N runs, measured in this one process:
   and the part of it spent in the control loop itself;
 - the same with the RK4 integrator;
 - the floor: the bare Pinocchio calls one step needs (RNEA for the controller, ABA and
-  integrate for the plant) in a Python loop, with nothing else.
+  integrate for the plant) in a Python loop, with nothing else;
+- MuJoCo stepping the same robot (hand-built MJCF, ``mujoco_robot.py``) with the same law
+  written as a Python controller per step, and the ratio simulate() / MuJoCo (issue 13: at most
+  0.5), the runs alternating in this one process.
 The scenario (models, inverse-kinematics reference, limits) is prepared once, as in a gain
 sweep, and each timed run builds a fresh controller.
-Target (issue 2): at most 10 us per control step with the default integrator.
+Targets: at most 10 us per control step with the default integrator (issue 2), at most 9.4 us
+and 0.5 x MuJoCo (issue 13).
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import time
 
 import numpy as np
 import pinocchio as pin
+from mujoco_robot import run_mujoco  # this folder's MuJoCo model of the paper robot
 
 from smc_mm.paper import paper_scenario_path
 from smc_mm.runner import make_controller, prepare
@@ -87,7 +92,16 @@ def main() -> None:
     )
     time_simulate(scenario, case, prepared, 1)  # warm-up
     loops: list[float] = []
-    default = time_simulate(scenario, case, prepared, args.repeat, loops)
+    default: list[float] = []
+    mj: list[float] = []
+    ref = prepared.reference
+    cm = prepared.plant.coords
+    z0, zd0 = cm.coordinates(prepared.q0), cm.rates(prepared.q0, prepared.v0)
+    g = case.controller.gains
+    mj_args = (ref.z, ref.zd, ref.zdd, z0, zd0, g.lam, g.k, g.boundary, scenario.simulation.dt)
+    for _ in range(args.repeat):  # alternate, so both see the same machine load
+        default += time_simulate(scenario, case, prepared, 1, loops)
+        mj.append(run_mujoco(*mj_args)[0])
     rk = time_simulate(rk4, case, prepared, max(3, args.repeat // 2))
     floor = time_floor(prepared, steps, args.repeat)
 
@@ -108,8 +122,10 @@ def main() -> None:
     row("  of which the control loop (no result assembly)", loops)
     m_rk = row("simulate(), RK4 (4 ABA per step)", rk)
     m_floor = row("floor: rnea + aba + integrate calls only", floor)
+    m_mj = row("MuJoCo mj_step + mj_inverse, Python SMC", mj)
     print(
         f"ratio default / floor: {m_default / m_floor:.2f}   RK4 / default: {m_rk / m_default:.2f}"
+        f"   default / MuJoCo: {m_default / m_mj:.2f} (target <= 0.5)"
     )
 
 

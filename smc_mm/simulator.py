@@ -28,18 +28,17 @@ from .controllers import Controller, LawController
 from .engine import Lane, run
 from .engine.outcome import Runaway, assemble, check_reference, run_metadata, torque_error
 from .errors import ConfigError
-from .integrators import INTEGRATORS, PlantStepper
+from .integrators import INTEGRATORS
 from .memory import available_memory, format_bytes, run_memory
 from .result import SimulationResult
 from .robot import RobotModel
 from .robustness import Disturbance, MeasurementNoise
-from .rolling_plant import RollingPlantStepper
 from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs, check_state
 
 if TYPE_CHECKING:
     from .reference import JointReference
 
-__all__ = ["SimulationConfig", "engine_lane", "initial_state", "plant_stepper", "simulate"]
+__all__ = ["SimulationConfig", "engine_lane", "initial_state", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -239,22 +238,3 @@ def engine_lane(controller, nominal_key, q0, v0, dq=None, dv=None, d=None) -> La
         return Lane(controller.law, controller.params, None, nominal_key, nominal_key, q0, v0,
                     dq, dv, d)  # fmt: skip
     return Lane(None, None, controller.compute, nominal_key, nominal_key, q0, v0, dq, dv, d)
-
-
-def plant_stepper(plant: RobotModel, actuators: ActuatorLimits, config: SimulationConfig):
-    """The object that steps this plant over one control period (see :mod:`smc_mm.integrators`).
-
-    ``simulate`` and the per-lane path of :func:`smc_mm.batch.simulate_batch` both build it here.
-    """
-    cm = plant.coords
-    if getattr(plant, "rolling", None) is not None:  # diff-drive base: the reduced dynamics
-        return RollingPlantStepper(
-            plant.model, plant.rolling, actuators.stall, actuators.slope, config.integrator
-        )
-    return PlantStepper(
-        plant.model,
-        actuators.stall,
-        actuators.slope,
-        config.integrator,
-        None if cm.planar is None else cm.planar[1],
-    )

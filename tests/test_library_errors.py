@@ -349,10 +349,10 @@ def test_save_to_an_unwritable_place_names_the_users_path(tmp_path):
 
 def test_runaway_with_unlimited_max_speed_names_the_overflow():
     """With max_speed = inf the runaway message names the overflow, not 'inf exceeds inf'."""
-    from smc_mm.simulator import _Runaway
+    from smc_mm.engine.outcome import Runaway
 
     config = SimulationConfig(duration=0.01, max_speed=INF, velocity_limit_factor=INF)
-    runaway = _Runaway(ROBOT, config)
+    runaway = Runaway(ROBOT, config)
     V = np.zeros((3, 5))
     V[1, 3] = 1e200
     V[1, 4] = 1e200

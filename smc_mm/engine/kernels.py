@@ -236,3 +236,78 @@ def advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh):
             Q[n, i] = qn[i]
         bad += _record_row(k + 1, n, Q, V, cfg, lim, inp, Qh, Vh, check)
     return bad
+
+
+@njit
+def euler(Q, V, Acc, dt, lay):
+    r"""One semi-implicit Euler substep in place.
+
+    :math:`v^+ = v + h a`, :math:`q^+ = q \oplus h v^+`.
+    """
+    N, nv = V.shape
+    d = np.empty(nv)
+    qn = np.empty(Q.shape[1])
+    for n in range(N):
+        for i in range(nv):
+            V[n, i] = V[n, i] + dt * Acc[n, i]
+            d[i] = dt * V[n, i]
+        _integrate_row(lay, Q[n], d, qn)
+        for i in range(Q.shape[1]):
+            Q[n, i] = qn[i]
+
+
+@njit
+def _dexpinv_row(lay, th, w, out):
+    """Dexp^-1: w + [th, w] / 2 + [th, [th, w]] / 12 on the planar block (w elsewhere)."""
+    for i in range(w.shape[0]):
+        out[i] = w[i]
+    pv = lay[0, 2]
+    if pv >= 0:
+        ux, uy, a = th[pv], th[pv + 1], th[pv + 2]
+        wx, wy, b = w[pv], w[pv + 1], w[pv + 2]
+        c1x = -a * wy + b * uy
+        c1y = a * wx - b * ux
+        c2x = -a * c1y
+        c2y = a * c1x
+        out[pv] = wx + 0.5 * c1x + c2x / 12.0
+        out[pv + 1] = wy + 0.5 * c1y + c2y / 12.0
+
+
+@njit
+def rk4_stage(i, h, Q, V, As, Ks, Qs, Vs, lay):
+    r"""Stage i (0..3) of one Munthe-Kaas RK4 step (:mod:`smc_mm.integrators`).
+
+    Called once ``As[i]``, the acceleration at stage i, is known.
+
+    Stages 0-2 write the next stage's state ``Qs``, ``Vs`` (:math:`q \oplus \theta_i`, the
+    stage velocity) and algebra velocity ``Ks[i + 1]`` (:math:`\mathrm{dexp}^{-1}_{-\theta}`);
+    stage 3 moves ``Q``, ``V`` in place by
+    :math:`\theta = \tfrac h6 (k_1 + 2k_2 + 2k_3 + k_4)`,
+    :math:`v^+ = v + \tfrac h6 (a_1 + 2a_2 + 2a_3 + a_4)`.
+    """
+    N, nv = V.shape
+    th = np.empty(nv)
+    vs = np.empty(nv)
+    qn = np.empty(Q.shape[1])
+    c = 0.5 * h if i < 2 else h
+    for n in range(N):
+        if i == 0:
+            for j in range(nv):
+                Ks[0, n, j] = V[n, j]
+        if i < 3:
+            for j in range(nv):
+                th[j] = c * Ks[i, n, j]
+                vs[j] = V[n, j] + c * As[i, n, j]
+                Vs[n, j] = vs[j]
+            _integrate_row(lay, Q[n], th, Qs[n])
+            _dexpinv_row(lay, th, vs, Ks[i + 1, n])
+        else:
+            h6 = h / 6.0
+            for j in range(nv):
+                th[j] = h6 * (Ks[0, n, j] + 2.0 * Ks[1, n, j] + 2.0 * Ks[2, n, j] + Ks[3, n, j])
+                V[n, j] = V[n, j] + h6 * (
+                    As[0, n, j] + 2.0 * As[1, n, j] + 2.0 * As[2, n, j] + As[3, n, j]
+                )
+            _integrate_row(lay, Q[n], th, qn)
+            for j in range(Q.shape[1]):
+                Q[n, j] = qn[j]

@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..integrators import advance as advance_scheme
 from . import kernels as kn
 from .dynamics import groups
 from .layout import layout
@@ -209,6 +208,11 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
             st = build(active, st["Q"][keep], st["V"][keep], prev)
             W = st["W"]
         Q, V, inp_a = st["Q"], st["V"], st["inp"]
+        if euler and _streamlined(st):
+            k, bad, done = _fast(k, st, n, IN, R, lay, cfg, lim, cols, out)
+            if done:
+                break
+            continue
         T = _command(k, st, IN, R, lay, cfg, cols, rolling, ref_rows if rolling else None)
         kn.clip(k, T, V, W, lim, IN, inp_a, out.TAU, out.S)
         if k == n - 1:
@@ -218,24 +222,7 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
                 g.aba(Q, V, W[kn.APP], W[kn.ACC])
             bad = kn.advance(k, Q, V, W[kn.ACC], cfg, lay, lim, inp_a, out.Q, out.V)
         else:
-
-            def acc(q, v, T=T, k=k, st=st):
-                kn.clip(k, T, v, st["W"], lim, IN, st["inp"], out.TAU, out.S)
-                a = np.empty_like(v)
-                for g in st["plant"]:
-                    g.aba(q, v, st["W"][kn.APP], a)
-                return a
-
-            def integrate(q, d):
-                res = np.empty_like(q)
-                kn.integrate(lay, q, np.ascontiguousarray(d), res)
-                return res
-
-            pv = None if robot.coords.planar is None else robot.coords.planar[1]
-            q1, v1 = advance_scheme(config.integrator, Q, V, config.dt, config.substeps, acc,
-                                    integrate, pv)  # fmt: skip
-            Q[:] = q1
-            V[:] = v1
+            _substeps(k, T, st, IN, lim, lay, config, out)
             check = (k + 1) % 16 == 0 or k + 1 == n - 1
             bad = kn.record(k + 1, Q, V, cfg, lim, inp_a, out.Q, out.V, check)
         k += 1
@@ -244,6 +231,105 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         for j, lane in enumerate(cases.tolist()):
             out.X[lane] = {name: Xh[j, :, r] for r, name in enumerate(names)}
     return out
+
+
+def _substeps(k, T, st, IN, lim, lay, config, out) -> None:
+    """The plant over one control period in ``config.substeps`` steps of RK4 or Euler.
+
+    The torque T is held; the clip of Eq. 23 is evaluated at each stage's velocity.
+    """
+    W, Q, V, inp = st["W"], st["Q"], st["V"], st["inp"]
+    dt = config.dt / config.substeps
+    rk4 = config.integrator == "rk4"
+    if rk4:
+        if "rk4" not in st:  # stage buffers, kept with the lanes
+            st["rk4"] = (np.empty((4,) + V.shape), np.empty((4,) + V.shape),
+                         np.empty_like(Q), np.empty_like(V))  # fmt: skip
+        As, Ks, Qs, Vs = st["rk4"]
+    for _ in range(config.substeps):
+        if not rk4:
+            kn.clip(k, T, V, W, lim, IN, inp, out.TAU, out.S)
+            for g in st["plant"]:
+                g.aba(Q, V, W[kn.APP], W[kn.ACC])
+            kn.euler(Q, V, W[kn.ACC], dt, lay)
+            continue
+        for i in range(4):
+            q, v = (Q, V) if i == 0 else (Qs, Vs)
+            kn.clip(k, T, v, W, lim, IN, inp, out.TAU, out.S)
+            for g in st["plant"]:
+                g.aba(q, v, W[kn.APP], As[i])
+            kn.rk4_stage(i, dt, Q, V, As, Ks, Qs, Vs, lay)
+
+
+def _streamlined(st) -> bool:
+    """True when :func:`_fast` can step these lanes: one stateless law, no rolling base."""
+    if len(st["laws"]) != 1 or st["fb"]:
+        return False
+    g = st["laws"][0][1]
+    return g.law is not None and g.Xh is None and isinstance(g.rows, slice)
+
+
+def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
+    """Steps 1-5 with every name bound locally, from sample k to the end or a runaway.
+
+    The same kernels and Pinocchio calls as the general loop, in the same order (so the same
+    bits); with one lane and one model the RNEA and ABA results are read in place from
+    Pinocchio's data (``data.tau``, ``data.ddq``), with no copy.  Returns (k, bad, done).
+    """
+    import pinocchio as pin
+
+    W, Q, V, Qm, inp = st["W"], st["Q"], st["V"], st["Qm"], st["inp"]
+    g = st["laws"][0][1]
+    step, P, X = g.law.step, g.P, g.X
+    E, ED, ZDD, U, S, VM, APP, ACC = (W[j] for j in (kn.E, kn.ED, kn.ZDD, kn.U, kn.S, kn.VM,
+                                                      kn.APP, kn.ACC))  # fmt: skip
+    planar = lay[0, 1] >= 0
+    a = W[kn.A] if planar else U
+    h = cfg[0]
+    nom, plant = st["nom"], st["plant"]
+    measure, tangent, clip, advance = kn.measure, kn.tangent, kn.clip, kn.advance
+    Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V
+    last = n - 1
+    single = len(Q) == 1 and len(nom) == 1 and len(plant) == 1
+    if single:
+        rnea, aba, world = pin.rnea, pin.aba, pin.Convention.WORLD
+        mn, dn, mp, dp = nom[0].model, nom[0].data, plant[0].model, plant[0].data
+        qm, vm, a0, q, v, app = Qm[0], VM[0], a[0], Q[0], V[0], APP[0]
+        rnea(mn, dn, qm, vm, a0)
+        aba(mp, dp, q, v, app, world)
+        T = dn.tau.reshape(1, -1)  # views of Pinocchio's result vectors
+        Acc = dp.ddq.reshape(1, -1)
+        while True:
+            measure(k, Q, V, Qm, W, IN, inp, R, lay)
+            step(E, ED, ZDD, P, X, h, cols, U, S)
+            if planar:
+                tangent(Qm, W, lay)
+            rnea(mn, dn, qm, vm, a0)
+            clip(k, T, V, W, lim, IN, inp, Th, Sh)
+            if k == last:
+                return k, 0, True
+            aba(mp, dp, q, v, app, world)
+            bad = advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh)
+            k += 1
+            if bad:
+                return k, bad, False
+    T = W[kn.TAU]
+    while True:
+        measure(k, Q, V, Qm, W, IN, inp, R, lay)
+        step(E, ED, ZDD, P, X, h, cols, U, S)
+        if planar:
+            tangent(Qm, W, lay)
+        for gr in nom:
+            gr.rnea(Qm, VM, a, T)
+        clip(k, T, V, W, lim, IN, inp, Th, Sh)
+        if k == last:
+            return k, 0, True
+        for gr in plant:
+            gr.aba(Q, V, APP, ACC)
+        bad = advance(k, Q, V, ACC, cfg, lay, lim, inp, Qh, Vh)
+        k += 1
+        if bad:
+            return k, bad, False
 
 
 def _errors(k, st, IN, R, lay, ref_rows) -> None:
