@@ -6,15 +6,43 @@ See :mod:`smc_mm.laws.base` for the interface.  :data:`LAWS` maps each scenario 
 
 from __future__ import annotations
 
+from .adaptive_smc import AdaptiveSmc, AdaptiveSmcGains
 from .base import Law
 from .computed_torque import ComputedTorque, PDGains
+from .fuzzy_smc import FuzzySmc, FuzzySmcGains
+from .integral_smc import IntegralSmc, IntegralSmcGains
 from .smc import SlidingMode, SmcGains
+from .super_twisting import SuperTwisting, SuperTwistingGains
+from .terminal_smc import TerminalSmc, TerminalSmcGains
 
-__all__ = ["LAWS", "ComputedTorque", "Law", "PDGains", "SlidingMode", "SmcGains", "law_of"]
+__all__ = [
+    "LAWS",
+    "AdaptiveSmc",
+    "AdaptiveSmcGains",
+    "ComputedTorque",
+    "FuzzySmc",
+    "FuzzySmcGains",
+    "IntegralSmc",
+    "IntegralSmcGains",
+    "Law",
+    "PDGains",
+    "SlidingMode",
+    "SmcGains",
+    "SuperTwisting",
+    "SuperTwistingGains",
+    "TerminalSmc",
+    "TerminalSmcGains",
+    "law_of",
+]
 
 LAWS: dict[str, type[Law]] = {
+    "adaptive_smc": AdaptiveSmc,
     "computed_torque": ComputedTorque,
+    "fuzzy_smc": FuzzySmc,
+    "integral_smc": IntegralSmc,
     "smc": SlidingMode,
+    "super_twisting": SuperTwisting,
+    "terminal_smc": TerminalSmc,
 }
 
 
