@@ -1,8 +1,8 @@
-"""Adaptive-gain and adaptive fuzzy sliding modes against their design (perturbed double integrator)."""
-
-import numpy as np
+"""Adaptive-gain and adaptive fuzzy sliding modes against their design (double integrator)."""
 
 import law_harness as H
+import numpy as np
+
 from smc_mm.laws import (
     AdaptiveSmc,
     AdaptiveSmcGains,
@@ -21,7 +21,7 @@ def _constant(t, z, v, u):
 
 
 def test_fixed_small_gain_loses_the_surface_adaptive_holds_it():
-    """Under delta = 3 > k = 0.5: fixed-gain SMC drifts away (s grows like (d - k) t), adaptive holds."""
+    """Under delta = 3 > k = 0.5: fixed-gain SMC drifts off (s ~ (d - k) t), adaptive holds."""
     fixed = H.run(
         SlidingMode,
         SmcGains(lam=LAM, k=0.5, switching="sign"),
@@ -49,7 +49,7 @@ def test_fixed_small_gain_loses_the_surface_adaptive_holds_it():
 
 
 def test_adaptive_gain_settles_near_the_disturbance_within_its_margin():
-    """After the transient |k - |d|| <= m = (gamma eps + r) sqrt(2 eps / r), r = sigma (|d| - k_min).
+    """Past the transient |k - |d|| <= m = (gamma eps + r) sqrt(2 eps / r), r = leak (|d| - k_min).
 
     Also |s| <= sqrt(eps^2 + m^2 / gamma) (both the module's continuous-time bounds; sampling at
     h = 1e-3 adds O(h), covered by 10 %), and k_min <= k <= k_max at every step.
@@ -78,7 +78,7 @@ def test_adaptive_gain_settles_near_the_disturbance_within_its_margin():
 
 
 def test_without_band_and_leakage_the_gain_only_grows_to_its_bound():
-    """Huang et al.'s law (eps = 0, sigma = 0): sampled |s| never vanishes, k climbs to k_max, no further."""
+    """Huang et al.'s law (eps = sigma = 0): sampled |s| never vanishes, k climbs to k_max only."""
     gains = AdaptiveSmcGains(
         lam=LAM,
         gamma=200.0,

@@ -1,9 +1,9 @@
-"""Super-twisting and classic SMC against Levant's and Moreno-Osorio's results (double integrator)."""
+"""Super-twisting and classic SMC against Levant's and Moreno-Osorio's results."""
 
+import law_harness as H
 import numpy as np
 import pytest
 
-import law_harness as H
 from smc_mm.laws import SlidingMode, SmcGains, SuperTwisting, SuperTwistingGains
 from smc_mm.laws.super_twisting import super_twisting_gains
 
@@ -68,7 +68,7 @@ def test_moreno_osorio_gains_meet_their_lyapunov_condition():
 
 
 def test_super_twisting_converges_within_the_lyapunov_time_bound():
-    """From s(0) = 2.5 under |d delta/dt| <= L: V^(1/2) <= V0^(1/2) - c t / 2, and s = 0 before T."""
+    """From s(0) = 2.5, |d delta/dt| <= L: V^(1/2) <= V0^(1/2) - c t / 2, and s = 0 before T."""
     alpha, m, h = 3.0, 2.0, 2e-4
     k1, k2 = super_twisting_gains(L, alpha, m)
     P, c = _lyapunov(k1, k2)
@@ -111,7 +111,7 @@ def test_below_the_gain_condition_super_twisting_does_not_converge():
 
 @pytest.mark.parametrize("which", ["k1", "k2"])
 def test_each_super_twisting_term_is_needed(which):
-    """Without k1 |s|^(1/2) sign s (alpha -> 0) or without the integral w (k2 -> 0) no convergence."""
+    """Without k1 |s|^(1/2) sign s (k1 -> 0) or the integral w (k2 -> 0): no convergence."""
     gains = (
         SuperTwistingGains(lam=LAM, L=L, alpha=1e-9, margin=1e-18 * 1.1)
         if which == "k1"

@@ -1,9 +1,9 @@
 """Terminal and integral sliding modes against their closed forms (perturbed double integrator)."""
 
+import law_harness as H
 import numpy as np
 import pytest
 
-import law_harness as H
 from smc_mm.laws import IntegralSmc, IntegralSmcGains, TerminalSmc, TerminalSmcGains
 
 BETA, GAMMA = 50.0, 5.0 / 3.0
@@ -49,7 +49,7 @@ def test_terminal_smc_reaches_zero_at_the_closed_form_time(e0, h):
 
 
 def test_terminal_smc_equivalent_term_alone_keeps_the_surface():
-    """With k = 0 and no disturbance, -(beta/gamma) sig(edot)^(2-gamma) alone tracks the closed form."""
+    """With k = 0, no disturbance: -(beta/gamma) sig(edot)^(2-gamma) alone gives the closed form."""
     e0 = 0.2
     r = H.run(
         TerminalSmc,
