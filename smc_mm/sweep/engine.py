@@ -10,6 +10,8 @@ written by :mod:`json` reads back bit for bit.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import re
 import time
 from dataclasses import dataclass, field
@@ -28,6 +30,7 @@ __all__ = [
     "context_for",
     "flatten_metrics",
     "metric_columns",
+    "payload_key",
     "run_chunk",
     "run_full",
 ]
@@ -96,13 +99,24 @@ class SweepContext:
 _CONTEXTS: dict[str, SweepContext] = {}
 
 
+def payload_key(payload: dict) -> str:
+    """SHA-256 of the whole payload: everything that determines a sweep's cases.
+
+    The spec hash alone is not enough: two seedless random-draw sweeps of one file share it
+    but draw from different seeds.
+    """
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def context_for(payload: dict) -> SweepContext:
-    """The process's context of a sweep (built once per process and spec hash).
+    """The process's context of a sweep (built once per process and payload).
 
     ``payload`` is plain data that crosses process and machine boundaries: the scenario's
     parsed table (``raw``), its ``base_dir`` and ``source``, the ``seed`` and the ``hash``.
+    The context is cached under :func:`payload_key` (spec hash, seed, paths together).
     """
-    key = payload["hash"]
+    key = payload_key(payload)
     if key not in _CONTEXTS:
         base = payload.get("base_dir")
         scenario = scenario_from_dict(
