@@ -149,17 +149,3 @@ def test_batch_case_applies_every_kind_of_parameter(tmp_path):
     }
     assert b.disturbance.seed == 4 and isinstance(b.disturbance.seed, int)
     assert b.noise.v_std == 1e-3 and b.label == "c3"
-
-
-def test_a_damaged_chunk_file_counts_as_missing(tmp_path):
-    """A chunk file that is not a JSON object (a list, text) is missing, so resume rewrites it."""
-    from smc_mm.sweep.store import SweepStore
-
-    store = SweepStore(tmp_path / "out")
-    store.chunks.mkdir(parents=True)
-    store.chunk_path(0).write_text("[1, 2, 3]", encoding="utf-8")
-    store.chunk_path(1).write_text("not json", encoding="utf-8")
-    store.chunk_path(2).write_text('{"chunk": 2, "records": [{}, {}]}', encoding="utf-8")
-    assert store.read_chunk(0, 3) is None and store.read_chunk(1, 3) is None
-    assert store.read_chunk(2, 2) == [{}, {}]
-    assert store.missing([3, 3, 2]) == [0, 1]

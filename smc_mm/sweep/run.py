@@ -22,12 +22,13 @@ from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..output_dir import OutputFolder
 from ..scenario import Scenario
-from .cases import case_index, n_chunks, sweep_cases
-from .engine import SweepContext, flatten_metrics, metric_columns, run_full
+from .cases import case_index, chunk_cases, n_chunks, sweep_cases
+from .engine import context_for, flatten_metrics, metric_columns, run_full
 from .executors import Embedded
 from .progress import Progress
 from .store import KIND, SweepStore, spec_hash
 from .summary import best_worst, build_table, summarise, write_table
+from .verify import RecordRules
 
 __all__ = ["check_sweep", "keep_indices", "run_sweep"]
 
@@ -103,40 +104,81 @@ def run_sweep(
     for k in keep:
         if k not in ("best", "worst"):
             case_index(k, spec.n_cases)
+    out = Path(out)
+    stream = stream or sys.stderr
+    notes: list[str] = []
+
+    def say() -> None:
+        for note in notes if not quiet else ():
+            print(f"note: {note}", file=stream, flush=True)
+        notes.clear()
+
     digest = spec_hash(scenario)
+    template, sizes, seed_free = _template(scenario, digest)
     store = SweepStore(out)
-    work_marker = store.check(digest, scenario.source)
-    if store.complete() is not None:  # this very sweep, finished
-        store.remove()  # a work folder left by a kill after the output was in place
-        summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-        summary["already_complete"] = True
-        return summary
-    folder = OutputFolder(out, "sweep", what="--out", info={"sweep_hash": digest})
-    for note in folder.prepare():  # refuses a folder smc_mm did not write, before any work
-        if not quiet:
-            print(f"note: {note}", file=stream or sys.stderr, flush=True)
-    seed = spec.seed
-    if work_marker is not None:
-        seed = work_marker.get("seed")
-    elif spec.draws and seed is None:
-        seed = secrets.randbits(63)
-    # Validate everything (models, names, every case's parameters) before writing anything.
-    ctx = SweepContext(scenario, seed)
-    sweep_cases(spec, seed)
+    try:
+        store.claim(digest)  # a live owner of the work folder: refused, whatever it holds
+        work_marker = store.check(digest, scenario.source, template, seed_free)
+        final = store.complete(template, seed_free)
+        adopt = None
+        if final is not None:  # this very sweep, finished
+            lacking = store.lacking()
+            if not lacking:
+                if store.lock.held:
+                    store.remove()  # a work folder left by a kill after the output was in place
+                summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+                return summary | {"already_complete": True}
+            notes.append(f"{out} lacks {', '.join(lacking)}; rebuilding it from its chunks")
+            adopt = final
+        return _run(scenario, store, template, sizes, work_marker, adopt, executor, keep,
+                    figures, notes, say, stream, quiet, t_start)  # fmt: skip
+    finally:
+        store.close()
+
+
+def _template(scenario: Scenario, digest: str) -> tuple[dict, list[int], bool]:
+    """The marker every run of this sweep writes (seed as in the file), chunk sizes, seedless?"""
+    spec = scenario.sweep
     sizes = [min(spec.chunk, spec.n_cases - c * spec.chunk) for c in range(n_chunks(spec))]
-    marker = {
+    template = {
         "kind": KIND,
         "hash": digest,
-        "seed": seed,
+        "seed": spec.seed,
         "cases": spec.n_cases,
         "chunk": spec.chunk,
         "chunks": len(sizes),
         "scenario": scenario.source,
     }
+    return template, sizes, bool(spec.draws) and spec.seed is None
+
+
+def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, figures, notes,
+         say, stream, quiet, t_start) -> dict:  # fmt: skip
+    spec, out, digest = scenario.sweep, store.out, template["hash"]
+    folder = OutputFolder(out, "sweep", what="--out", info={"sweep_hash": digest})
+    notes += folder.prepare()  # refuses a folder smc_mm did not write, before any work
+    say()
+    if work_marker is not None:
+        seed = work_marker["seed"]
+    elif adopt is not None:
+        seed = adopt["seed"]
+    else:
+        seed = secrets.randbits(63) if spec.draws and spec.seed is None else spec.seed
+    # Validate everything (models, names, every case's parameters) before writing anything.
+    payload = payload_of(scenario, digest, seed)
+    ctx = context_for(payload)  # the very context the embedded executor then runs chunks in
+    sweep_cases(spec, seed)
+    marker = template | {"seed": seed, "sums": [None] * len(sizes)}
+    rules = RecordRules(tuple(spec.names), tuple(metric_columns(ctx.coordinates, ctx.joints)))
+
+    def cases_of(chunk: int):
+        return chunk_cases(spec, seed, chunk)
+
     executor.start()  # a scheduler that does not answer: refused before anything is written
     try:
-        store.open(marker)
-        missing = store.missing(sizes)
+        store.open(marker, notes, reuse=work_marker, adopt=adopt)
+        missing = store.missing(sizes, cases_of, rules, notes)
+        say()
         todo = sum(sizes[c] for c in missing)
         progress = Progress(spec.n_cases, spec.n_cases - todo, stream, enabled=not quiet)
         compute = [0.0]
@@ -149,13 +191,14 @@ def run_sweep(
         t_run = time.perf_counter()
         try:
             if missing:
-                executor.run(payload_of(scenario, digest, seed), missing, done)
+                executor.run(payload, missing, done)
         finally:
             progress.close()
         run_s = time.perf_counter() - t_run
         with folder as tmp:
-            store.copy_into(tmp)
-            summary = _assemble(ctx, store, tmp, sizes, keep, figures, digest, seed, executor)
+            store.copy_into(tmp, len(sizes))
+            records = store.records(sizes, cases_of, rules)
+            summary = _assemble(ctx, records, tmp, keep, figures, digest, seed, executor)
             summary["timings"] = {
                 "wall_s": time.perf_counter() - t_start,
                 "chunks_s": run_s,
@@ -167,14 +210,13 @@ def run_sweep(
             write_text_atomic(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
         store.remove()
     finally:
-        store.close()
         executor.close()
     return summary
 
 
-def _assemble(ctx, store, folder, sizes, keep, figures, digest, seed, executor) -> dict:
+def _assemble(ctx, records, folder, keep, figures, digest, seed, executor) -> dict:
     spec = ctx.scenario.sweep
-    df = build_table(store.records(sizes), spec.names, metric_columns(ctx.coordinates, ctx.joints))
+    df = build_table(records, spec.names, metric_columns(ctx.coordinates, ctx.joints))
     files = write_table(df, folder)
     best, worst = best_worst(df)
     kept = []
