@@ -13,11 +13,13 @@ record: the chunks are fixed by case index.
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Callable, Sequence
 
 from ..errors import ConfigError, ExecutorError
 from .engine import run_chunk
+from .lifeline import bind_to_parent, dask_preload
 
 __all__ = ["DaskExecutor", "Embedded", "LocalWorkers", "make_executor"]
 
@@ -65,7 +67,12 @@ class LocalWorkers:
         from concurrent.futures import ProcessPoolExecutor, as_completed
         from concurrent.futures.process import BrokenProcessPool
 
-        pool = ProcessPoolExecutor(self.n, mp_context=mp.get_context("spawn"))
+        pool = ProcessPoolExecutor(
+            self.n,
+            mp_context=mp.get_context("spawn"),
+            initializer=bind_to_parent,  # a worker ends with this process (see .lifeline)
+            initargs=(os.getpid(),),
+        )
         try:
             futures = [pool.submit(run_chunk, payload, c) for c in chunks]
             for f in as_completed(futures):
@@ -116,6 +123,7 @@ class DaskExecutor:
                         processes=True,
                         dashboard_address=None,
                         silence_logs=50,
+                        preload=[dask_preload(os.getpid())],  # workers end with this process
                     )
                     self.client = Client(self.cluster, timeout=timeout)
                 else:
