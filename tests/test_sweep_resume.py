@@ -497,3 +497,38 @@ def test_a_seedless_sweep_resumed_in_a_new_process_reuses_its_seed(tmp_path, cli
     pd.testing.assert_frame_equal(table(tmp_path / "resumed"), table(whole))
     ks = [c.params["k"] for c in sweep_cases(load_scenario(path).sweep, seed)]
     assert table(tmp_path / "resumed")["k"].tolist() == ks
+
+
+def test_a_released_lock_names_nobody_so_a_new_process_takes_it(tmp_path):
+    """A sweep that ended (its process living on) empties its lock: another process takes it."""
+    from smc_mm.sweep.lock import OwnerLock
+
+    path = tmp_path / ".lock"
+    lock = OwnerLock(path, "work")
+    lock.acquire(same_sweep=True)
+    assert json.loads(path.read_text())["pid"] == os.getpid()
+    lock.release()
+    assert path.read_text() == ""
+    code = "import sys; from smc_mm.sweep.lock import OwnerLock; "
+    code += "OwnerLock(sys.argv[1], 'work').acquire(same_sweep=False)"
+    proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_invalid_cases_records_are_verified_and_reused(tmp_path, capsys):
+    """Records of invalid cases (a negative drawn mass, seed 6) pass verification: all reused."""
+    text = spec_text(seed="seed = 6").replace(
+        "k = { uniform", "plant.payload_mass = { uniform = [-1.0, 1.0] }\nk = { uniform"
+    )
+    path = write(tmp_path, text)
+    code, _ = sweep(path, tmp_path / "whole", capsys, "--quiet")
+    assert code == 0
+    df = table(tmp_path / "whole")
+    assert set(df["status"]) == {"ok", "invalid"}
+    out, work = tmp_path / "out", tmp_path / ".out.sweep-partial"
+    shutil.copytree(tmp_path / "whole" / "chunks", work / "chunks")
+    shutil.copy(tmp_path / "whole" / "sweep.json", work / "sweep.json")
+    code, lines = sweep(path, out, capsys)
+    assert code == 0 and notes(lines) == []
+    assert load(out / "summary.json")["timings"]["chunks_resumed"] == 3
+    pd.testing.assert_frame_equal(table(out), df)

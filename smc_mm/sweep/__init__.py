@@ -2,8 +2,10 @@
 
 - :mod:`.cases`: a ``[sweep]`` spec -> the deterministic case list, case ids, batch cases;
 - :mod:`.engine`: a chunk of cases -> one flat record per case (parameters and metrics);
-- :mod:`.store`: the chunked, resumable store and the spec hash;
-- :mod:`.executors`: embedded, local worker processes, Dask distributed;
+- :mod:`.store`: the chunked, resumable store and the spec hash, with :mod:`.verify` (what a
+  chunk must hold) and :mod:`.lock` (the work folder's owner lock);
+- :mod:`.executors`: embedded, local worker processes, Dask distributed; :mod:`.lifeline`
+  ends a worker when its sweep ends;
 - :mod:`.progress`: a tqdm bar on a terminal, plain lines otherwise;
 - :mod:`.summary`: the results table and ``summary.json``;
 - :mod:`.run`: ``smc-mm sweep`` end to end;  :mod:`.payload`: ``smc-mm payload``.

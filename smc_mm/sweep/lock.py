@@ -12,7 +12,8 @@ boot; ``null`` where there is no ``/proc``), so a recycled pid is not taken for 
 An owner is *live* when the flock is held, or when the recorded pid runs and started at the
 recorded time (a lock on a file system whose flock does not reach other machines).  A live
 owner is never displaced and its work never offered for deletion; a dead owner's lock is
-taken over by the next sweep.
+taken over by the next sweep.  An owner that ends normally empties the file first, so a
+process that ran a sweep and lives on is not taken for its owner.
 """
 
 from __future__ import annotations
@@ -125,8 +126,10 @@ class OwnerLock:
         )
 
     def release(self) -> None:
-        """Release the lock (the file stays; the next owner overwrites it)."""
+        """Release the lock; the file stays, naming nobody (this process may live on)."""
         if self._fd is not None:
+            with contextlib.suppress(OSError):
+                os.ftruncate(self._fd, 0)
             with contextlib.suppress(OSError):
                 os.close(self._fd)
             self._fd = None

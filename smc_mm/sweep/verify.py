@@ -9,8 +9,8 @@ each record
   (see :func:`~smc_mm.sweep.engine.metric_columns`);
 - ``case`` the case index (an integer), ``case_id`` its id, each parameter the value the
   spec gives that case (:func:`~smc_mm.sweep.cases.sweep_cases`);
-- ``status`` one of ``ok``, ``diverged``, ``invalid``; ``message`` a string, empty exactly
-  when ``ok``; ``diverged_at_s`` a number, NaN unless ``diverged``;
+- ``status`` one of ``ok``, ``diverged``, ``invalid``; ``message`` a string, empty when
+  ``ok``; ``diverged_at_s`` a number, NaN unless ``diverged``;
 - every metric a finite number, except ``velocity_limit.<joint>``, NaN for a joint without a
   limit (the metrics of a run that did not diverge are finite: see
   :func:`~smc_mm.metrics.compute_metrics`).
@@ -91,7 +91,7 @@ def record_problem(rec, case: SweepCase, rules: RecordRules) -> str | None:
         if not _same(rec[name], case.params[name]):
             return f"has {name} = {_show(rec[name])}, the spec gives {case.params[name]!r}"
     message, at = rec["message"], rec["diverged_at_s"]
-    if not isinstance(message, str) or (message == "") != (status == "ok"):
+    if not isinstance(message, str) or (status == "ok" and message):
         return f"has message {_show(message)} for status {status!r}"
     if not _number(at) or (status != "diverged" and at == at):
         return f"has diverged_at_s {_show(at)} for status {status!r}"

@@ -1,0 +1,155 @@
+"""No process outlives its command: a sweep SIGKILLed with its workers running leaves none behind.
+
+Each case starts ``smc-mm sweep --workers 2`` (or ``--dask local``) with an environment
+variable that marks every process it starts (workers, multiprocessing's resource tracker),
+SIGKILLs the sweep at a seeded random moment and scans ``/proc`` for marked processes until
+none is left.  Without the workers' lifeline (:mod:`smc_mm.sweep.lifeline`) a worker that
+finished its imports waits on its task queue for ever, and the resource tracker with it.
+The bound below only limits how long a failing test waits: it is no speed claim (a worker
+still importing when its parent dies ends when the import is done).
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+from sweep_files import paper_body, write
+
+MARK = "SMC_MM_ORPHAN_TEST"
+#: How long a failing case waits for the survivors to go (seconds; 2 cores under load).
+PATIENCE_S = 60.0
+
+
+def _exe() -> str:
+    return str(Path(sys.executable).parent / "smc-mm")
+
+
+def marked(tag: str) -> dict[int, str]:
+    """Running (non-zombie) processes whose environment carries ``MARK=tag``: pid -> cmdline."""
+    needle = f"{MARK}={tag}".encode()
+    found = {}
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            if needle not in (d / "environ").read_bytes().split(b"\0"):
+                continue
+            stat = (d / "stat").read_text()
+            if stat[stat.rfind(")") + 2] in "ZX":
+                continue
+            found[int(d.name)] = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+    return found
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    """A 40-case sweep in chunks of 2: long enough to be killed while workers run."""
+    root = tmp_path_factory.mktemp("orphans")
+    text = paper_body(duration=0.6) + "\n[sweep]\nlambda = { linspace = [20.0, 100.0, 8] }\n"
+    return write(root, text + "k = [10.0, 30.0, 50.0, 70.0, 100.0]\nchunk = 2\nkeep = []\n")
+
+
+def kill_and_scan(scenario: Path, out: Path, executor: list[str], moment) -> tuple[int, dict]:
+    """Start the sweep, SIGKILL it when ``moment(tag, chunks)`` says so; survivors left after."""
+    tag = uuid.uuid4().hex
+    chunks = out.parent / f".{out.name}.sweep-partial" / "chunks"
+    proc = subprocess.Popen(
+        [_exe(), "sweep", str(scenario), "--out", str(out), "--quiet", "--no-figures", *executor],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        env={**os.environ, MARK: tag, "MPLBACKEND": "Agg"},
+    )  # fmt: skip
+    try:
+        moment(tag, chunks, proc)
+        proc.send_signal(signal.SIGKILL)
+        code = proc.wait(timeout=30)
+        deadline = time.monotonic() + PATIENCE_S
+        while marked(tag) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return code, marked(tag)
+    finally:
+        for pid in marked(tag):  # a failing case must not leave its orphans to the others
+            os.kill(pid, signal.SIGKILL)
+        proc.kill()
+        proc.wait()
+        proc.stderr.close()
+
+
+def _workers_running(rng, n_workers: int):
+    """Kill once ``n_workers`` marked workers run and a chunk is written, after U(0, 0.6) s."""
+
+    def moment(tag, chunks, proc):
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            workers = [c for c in marked(tag).values() if "spawn_main" in c]
+            if len(workers) >= n_workers and chunks.is_dir() and any(chunks.glob("chunk_*")):
+                break
+            time.sleep(0.01)
+        assert proc.poll() is None, "the sweep ended before the kill"
+        time.sleep(rng.uniform(0.0, 0.6))
+
+    return moment
+
+
+def _any_time(rng):
+    """Kill at U(0, 5) s after the start: imports, spawning workers, or running chunks."""
+
+    def moment(tag, chunks, proc):
+        time.sleep(rng.uniform(0.0, 5.0))
+
+    return moment
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_sigkill_while_local_workers_run_leaves_no_process(scenario, tmp_path, seed):
+    """--workers 2 killed mid-run (seeded moment): exit -9, no worker or tracker survives."""
+    rng = random.Random(seed)
+    code, left = kill_and_scan(scenario, tmp_path / "out", ["--workers", "2"],
+                               _workers_running(rng, 2))  # fmt: skip
+    assert code == -signal.SIGKILL and left == {}
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_sigkill_at_any_moment_with_workers_leaves_no_process(scenario, tmp_path, seed):
+    """--workers 2 killed at a seeded moment in its first 5 s: nothing it started lives on."""
+    rng = random.Random(100 + seed)
+    code, left = kill_and_scan(scenario, tmp_path / "out", ["--workers", "2"], _any_time(rng))
+    assert code == -signal.SIGKILL and left == {}
+
+
+def test_sigkill_while_dask_local_workers_run_leaves_no_process(scenario, tmp_path):
+    """--dask local killed mid-run: no Dask worker process (nor tracker) survives."""
+    rng = random.Random(7)
+    code, left = kill_and_scan(scenario, tmp_path / "out", ["--dask", "local"],
+                               _workers_running(rng, 2))  # fmt: skip
+    assert code == -signal.SIGKILL and left == {}
+
+
+@pytest.mark.parametrize("seed", range(1))
+def test_a_bound_process_ends_when_its_parent_exits(seed):
+    """bind_to_parent, the parent exiting before or after it ran: the child ends by itself."""
+    tag = uuid.uuid4().hex
+    rng_delay = random.Random(seed).uniform(0.0, 3.0)
+    code = (
+        "import os, subprocess, sys, time\n"
+        "subprocess.Popen([sys.executable, '-c', 'import sys, time; "
+        "from smc_mm.sweep.lifeline import bind_to_parent; "
+        "bind_to_parent(int(sys.argv[1])); time.sleep(120)', str(os.getpid())])\n"
+        f"time.sleep({rng_delay})\n"
+    )
+    env = {**os.environ, MARK: tag}
+    parent = subprocess.run([sys.executable, "-c", code], env=env, timeout=120)
+    assert parent.returncode == 0
+    deadline = time.monotonic() + PATIENCE_S
+    while marked(tag) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert marked(tag) == {}
