@@ -27,7 +27,17 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["advance", "clip", "integrate", "measure", "record", "tangent"]
+__all__ = [
+    "advance",
+    "advance_measure",
+    "clip",
+    "euler",
+    "integrate",
+    "measure",
+    "record",
+    "rk4_stage",
+    "tangent",
+]
 
 E, ED, ZDD, U, S, A, VM, TAU, APP, ACC = range(10)
 N_WORK = 10
@@ -311,3 +321,15 @@ def rk4_stage(i, h, Q, V, As, Ks, Qs, Vs, lay):
             _integrate_row(lay, Q[n], th, qn)
             for j in range(Q.shape[1]):
                 Q[n, j] = qn[j]
+
+
+@njit
+def advance_measure(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh, Qm, W, IN, R):
+    """:func:`advance` to sample k + 1, then :func:`measure` at k + 1 (one call instead of two).
+
+    Returns the runaway count of sample k + 1.
+    """
+    bad = advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh)
+    if k + 1 < Qh.shape[1]:
+        measure(k + 1, Q, V, Qm, W, IN, inp, R, lay)
+    return bad

@@ -280,53 +280,47 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
 
     W, Q, V, Qm, inp = st["W"], st["Q"], st["V"], st["Qm"], st["inp"]
     g = st["laws"][0][1]
-    step, P, X = g.law.step, g.P, g.X
+    step, control, P, X = g.law.step, g.law.control, g.P, g.X
     E, ED, ZDD, U, S, VM, APP, ACC = (W[j] for j in (kn.E, kn.ED, kn.ZDD, kn.U, kn.S, kn.VM,
                                                       kn.APP, kn.ACC))  # fmt: skip
     planar = lay[0, 1] >= 0
-    a = W[kn.A] if planar else U
+    a = W[kn.A] if planar or control is not None else U
     h = cfg[0]
     nom, plant = st["nom"], st["plant"]
-    measure, tangent, clip, advance = kn.measure, kn.tangent, kn.clip, kn.advance
+    measure, tangent, clip, advance = kn.measure, kn.tangent, kn.clip, kn.advance_measure
     Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V
     last = n - 1
     single = len(Q) == 1 and len(nom) == 1 and len(plant) == 1
-    if single:
+    if single:  # read Pinocchio's results in place: views of data.tau and data.ddq
         rnea, aba, world = pin.rnea, pin.aba, pin.Convention.WORLD
         mn, dn, mp, dp = nom[0].model, nom[0].data, plant[0].model, plant[0].data
         qm, vm, a0, q, v, app = Qm[0], VM[0], a[0], Q[0], V[0], APP[0]
-        rnea(mn, dn, qm, vm, a0)
-        aba(mp, dp, q, v, app, world)
-        T = dn.tau.reshape(1, -1)  # views of Pinocchio's result vectors
+        T = dn.tau.reshape(1, -1)
         Acc = dp.ddq.reshape(1, -1)
-        while True:
-            measure(k, Q, V, Qm, W, IN, inp, R, lay)
+    else:
+        T, Acc = W[kn.TAU], ACC
+    measure(k, Q, V, Qm, W, IN, inp, R, lay)
+    while True:
+        if control is not None:
+            control(W, P, X, h, cols, Qm, lay)
+        else:
             step(E, ED, ZDD, P, X, h, cols, U, S)
             if planar:
                 tangent(Qm, W, lay)
+        if single:
             rnea(mn, dn, qm, vm, a0)
-            clip(k, T, V, W, lim, IN, inp, Th, Sh)
-            if k == last:
-                return k, 0, True
-            aba(mp, dp, q, v, app, world)
-            bad = advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh)
-            k += 1
-            if bad:
-                return k, bad, False
-    T = W[kn.TAU]
-    while True:
-        measure(k, Q, V, Qm, W, IN, inp, R, lay)
-        step(E, ED, ZDD, P, X, h, cols, U, S)
-        if planar:
-            tangent(Qm, W, lay)
-        for gr in nom:
-            gr.rnea(Qm, VM, a, T)
+        else:
+            for gr in nom:
+                gr.rnea(Qm, VM, a, T)
         clip(k, T, V, W, lim, IN, inp, Th, Sh)
         if k == last:
             return k, 0, True
-        for gr in plant:
-            gr.aba(Q, V, APP, ACC)
-        bad = advance(k, Q, V, ACC, cfg, lay, lim, inp, Qh, Vh)
+        if single:
+            aba(mp, dp, q, v, app, world)
+        else:
+            for gr in plant:
+                gr.aba(Q, V, APP, Acc)
+        bad = advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh, Qm, W, IN, R)
         k += 1
         if bad:
             return k, bad, False

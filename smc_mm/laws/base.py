@@ -29,6 +29,23 @@ and replaces ``X`` by the state at :math:`t_{k+1}`, integrated on the control gr
 zero-order hold (explicit Euler over :math:`h` unless the law's docstring says otherwise).  It
 loops over lanes and coordinates; no operation mixes lanes.
 
+Optionally, for speed, a law may also define :attr:`Law.control`: its kernel and the engine's
+tangent acceleration in ONE compiled call (numba's dispatch costs ~0.1 us per argument and per
+call, a good share of a single run's step), written in the law's module as
+
+.. code-block:: python
+
+    from ..engine.kernels import E, ED, S, U, ZDD, tangent
+
+    @njit
+    def _control(W, P, X, h, cols, Qm, lay):
+        _step(W[E], W[ED], W[ZDD], P, X, h, cols, W[U], W[S])
+        tangent(Qm, W, lay)
+
+and assigned with ``control = staticmethod(_control)`` (``W`` is the engine's work array, see
+:mod:`smc_mm.engine.kernels`).  It must be exactly ``step`` followed by ``tangent``; without it
+the engine calls the two in turn, with the same bits.
+
 Adding a law: one file in :mod:`smc_mm.laws` with a frozen gains dataclass and a :class:`Law`
 subclass, plus its line in :data:`smc_mm.laws.LAWS`.
 """
@@ -60,6 +77,7 @@ class Law(abc.ABC):
     gains_type: ClassVar[type] = object
     gain_keys: ClassVar[Mapping[str, str]] = {}
     state_names: ClassVar[tuple[str, ...]] = ()
+    control: ClassVar[Any] = None
 
     @classmethod
     @abc.abstractmethod

@@ -19,6 +19,7 @@ import numpy as np
 
 from .._jit import njit
 from .._validate import check_number
+from ..engine.kernels import ED, ZDD, E, S, U, tangent
 from ..errors import ConfigError
 from .base import Law
 from .gains import check_gain, per_coordinate
@@ -64,6 +65,13 @@ def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has n
             u[n, i] = zdd[n, i] - P[n, 1, i] * ed[n, i] - P[n, 0, i] * e[n, i]
 
 
+@njit
+def _control(W, P, X, h, cols, Qm, lay):
+    """The law and the tangent acceleration in one call (see :attr:`smc_mm.laws.Law.control`)."""
+    _step(W[E], W[ED], W[ZDD], P, X, h, cols, W[U], W[S])
+    tangent(Qm, W, lay)
+
+
 class ComputedTorque(Law):
     """Computed torque with PD feedback (see module docs). Parameter rows: 0 K_p, 1 K_d."""
 
@@ -81,3 +89,4 @@ class ComputedTorque(Law):
         return P
 
     step = staticmethod(_step)
+    control = staticmethod(_control)

@@ -39,6 +39,7 @@ import numpy as np
 
 from .._jit import njit
 from .._validate import check_str
+from ..engine.kernels import ED, ZDD, E, S, U, tangent
 from ..switching import SWITCHING_FUNCTIONS, switching_function
 from .base import Law
 from .gains import check_gain, per_coordinate
@@ -91,6 +92,13 @@ def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has n
             u[n, i] = zdd[n, i] - lam * edi - P[n, 1, i] * phi(P[n, 3, i], si * P[n, 2, i])
 
 
+@njit
+def _control(W, P, X, h, cols, Qm, lay):
+    """The law and the tangent acceleration in one call (see :attr:`smc_mm.laws.Law.control`)."""
+    _step(W[E], W[ED], W[ZDD], P, X, h, cols, W[U], W[S])
+    tangent(Qm, W, lay)
+
+
 class SlidingMode(Law):
     """Classic first-order sliding mode (see module docs).
 
@@ -117,3 +125,4 @@ class SlidingMode(Law):
         return P
 
     step = staticmethod(_step)
+    control = staticmethod(_control)
