@@ -64,6 +64,7 @@ from ..trajectories.sample import PathSample, as_times
 from .curvature import chain_kinds
 from .derivatives import frame_state, kkt_matrices, path_derivatives, task_rows
 from .options import IKOptions, joint_bounds
+from .rate_limits import limited, rate_bounds
 from .reach import closest_reach
 from .sample_newton import hermite, newton_all
 from .two_link import where
@@ -115,6 +116,7 @@ class ConstrainedIK:
         self.beta = self.options.limit_weight
         self.fid = robot.ee_frame_id
         self.revolute = chain_kinds(robot, self.arm)
+        self.rate_bounds = rate_bounds(robot, self.arm, b.names, self.revolute, self.options)
         self._set_rows(np.arange(3), None)
 
     # -- set-up ------------------------------------------------------------------------
@@ -298,6 +300,19 @@ class ConstrainedIK:
             t = as_times(t)
             if t.shape != (n_s,):
                 raise ConfigError(f"t must have shape ({n_s},), got {t.shape}")
+        w = self.options.posture_weight
+
+        def once(weights):
+            self.w = weights
+            return self._solve_once(ee, zb_all, t)
+
+        try:
+            return limited(once, self.rate_bounds, w, t)
+        finally:
+            self.w = w
+
+    def _solve_once(self, ee, zb_all, t) -> PathSample:
+        """The reference with the current posture weights (no rate bounds)."""
         self._set_rows(np.arange(3), None)
         X, lam, frame = self._all_positions(ee, zb_all, t)
         if frame is None:

@@ -45,6 +45,10 @@ class IKOptions:
         tol: Newton stops when the task residual is below ``tol`` [m or rad] and the step
             below ``tol`` [rad or m] (> 0).
         max_iter: Newton iterations allowed per sample (>= 1).
+        velocity_fraction: Every arm joint's rate stays within this fraction of its URDF
+            velocity limit (> 0; :mod:`smc_mm.ik.rate_limits`).
+        max_acceleration: Acceleration bound by joint name [rad/s^2 or m/s^2] (> 0), with
+            ``"default"`` for the joints not named; empty: no bound.
 
     Raises:
         ConfigError: a value out of range or of the wrong kind.
@@ -58,6 +62,8 @@ class IKOptions:
     limit_weight: float = 1e-3
     tol: float = 1e-12
     max_iter: int = 30
+    velocity_fraction: float = 0.9
+    max_acceleration: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         margin = finite_number("margin", self.margin, "rad or m")
@@ -90,6 +96,21 @@ class IKOptions:
         if self.max_iter < 1:
             raise ConfigError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
         object.__setattr__(self, "max_iter", int(self.max_iter))
+        fraction = finite_number("velocity_fraction", self.velocity_fraction, "-")
+        if fraction <= 0:
+            raise ConfigError(f"velocity_fraction must be > 0, got {self.velocity_fraction!r}")
+        object.__setattr__(self, "velocity_fraction", fraction)
+        if not isinstance(self.max_acceleration, Mapping):
+            raise ConfigError(
+                f"max_acceleration must map joint names (or 'default') to bounds, got "
+                f"{self.max_acceleration!r}"
+            )
+        acc = {}
+        for k, v in self.max_acceleration.items():
+            acc[str(k)] = finite_number(f"max_acceleration.{k}", v, "rad/s^2 or m/s^2")
+            if acc[str(k)] <= 0:
+                raise ConfigError(f"max_acceleration.{k} must be > 0, got {v!r}")
+        object.__setattr__(self, "max_acceleration", acc)
 
     def describe(self) -> dict:
         """Plain data."""
@@ -102,6 +123,8 @@ class IKOptions:
             "limit_weight": self.limit_weight,
             "tol": self.tol,
             "max_iter": self.max_iter,
+            "velocity_fraction": self.velocity_fraction,
+            "max_acceleration": dict(self.max_acceleration),
         }
 
 

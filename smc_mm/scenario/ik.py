@@ -3,7 +3,9 @@
 Keys: ``method`` (``"auto"`` | ``"analytic"`` | ``"pinocchio"``), ``elbow`` (``"up"`` |
 ``"down"``), and for the Pinocchio solver (:class:`~smc_mm.ik.IKOptions`): ``margin`` [rad or m],
 ``orientation`` (``"none"`` | ``"initial"`` | [roll, pitch, yaw] [rad]), ``posture`` (a table
-joint -> rest value [rad or m]), ``posture_weight``, ``limit_weight``, ``tol``, ``max_iter``.
+joint -> rest value [rad or m]), ``posture_weight``, ``limit_weight``, ``tol``, ``max_iter``,
+``velocity_fraction`` (rates within this fraction of the URDF velocity limits, default 0.9) and
+``max_acceleration`` (a table joint -> bound [rad/s^2 or m/s^2], ``default`` for the others).
 """
 
 from __future__ import annotations
@@ -33,6 +35,12 @@ def read_ik(ikt: Table) -> tuple[str, str, IKOptions]:
             raise ConfigError(
                 f"{ikt.source}: {ikt.key('posture')}.{joint} must be a number, got {x!r}"
             )
+    max_acc = ikt.get("max_acceleration", dict, {})
+    for joint, x in max_acc.items():
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise ConfigError(
+                f"{ikt.source}: {ikt.key('max_acceleration')}.{joint} must be a number, got {x!r}"
+            )
     options = checked(
         ikt.source,
         "ik",
@@ -44,6 +52,8 @@ def read_ik(ikt: Table) -> tuple[str, str, IKOptions]:
             limit_weight=ikt.get("limit_weight", float, defaults.limit_weight),
             tol=ikt.get("tol", float, defaults.tol),
             max_iter=ikt.get("max_iter", int, defaults.max_iter),
+            velocity_fraction=ikt.get("velocity_fraction", float, defaults.velocity_fraction),
+            max_acceleration=max_acc,
         ),
     )
     ikt.finish()
