@@ -42,7 +42,8 @@ def _solved(name: str):
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_preset_reference_is_exact_inside_limits_and_consistent(name):
-    """FK = target (< 1e-8 m), inside the URDF limits less the margin, rates = derivatives."""
+    """FK = target (< 1e-8 m), inside the URDF limits less the margin (positions) and 0.9 x
+    the URDF velocity limits (rates), rates = derivatives."""
     robot, options, ref = _solved(name)
     assert ref.ik == "pinocchio"
     fk = robot.frame_positions(robot.coords.configuration(ref.z))
@@ -50,6 +51,9 @@ def test_preset_reference_is_exact_inside_limits_and_consistent(name):
     b = joint_bounds(robot, options.margin)
     arm = ref.z[:, robot.base.nv :]
     assert np.all(arm > b.inner_lower) and np.all(arm < b.inner_upper)
+    model = robot.model
+    limit = [model.velocityLimit[model.joints[model.getJointId(n)].idx_v] for n in b.names]
+    assert np.all(np.max(np.abs(ref.zd[:, robot.base.nv :]), axis=0) <= 0.9 * np.array(limit))
     for x, xd in ((ref.z, ref.zd), (ref.zd, ref.zdd)):
         cd = (x[2:] - x[:-2]) / (2 * DT)
         assert np.max(np.abs(cd - xd[1:-1])) / np.max(np.abs(xd)) < 1e-5

@@ -94,10 +94,27 @@ def test_line_segment_goes_rest_to_rest_along_the_segment():
     rel = path.local(tt).p - a
     d = (b - a) / np.linalg.norm(b - a)
     np.testing.assert_allclose(rel - np.outer(rel @ d, d), 0.0, atol=1e-15)
-    mid = path.local(1.5)  # u = 1/2: S = 1/2, S' = 30/16 / T
+    mid = path.local(1.5)  # u = 1/2: S = 1/2, S' = 140/64 / T
     np.testing.assert_allclose(mid.p[0], (a + b) / 2, atol=1e-15)
-    np.testing.assert_allclose(mid.v[0], (b - a) * 30 / 16 / 2.0, atol=1e-15)
+    np.testing.assert_allclose(mid.v[0], (b - a) * 140 / 64 / 2.0, atol=1e-15)
     check_derivatives(path.local, np.linspace(-0.5, 3.5, 160))  # off the kinks
+
+
+def test_line_segment_acceleration_is_consistent_at_its_ends():
+    """Central differences of the rate match the acceleration at second order at both ends.
+
+    At t0 and t0 + T (and around them) the mismatch at 1 ms is below 1e-5 relative and
+    quarters when the step halves (a jerk jump there, as in a quintic, gives 15 h / T^3).
+    """
+    path = LineSegmentPath((0.0, 0.0, 0.0), (0.3, 0.0, 0.0), duration=2.0, start_time=0.5)
+    ends = np.array([0.5, 2.5])
+    errors = []
+    for h in (2e-3, 1e-3):
+        cd = (path.local(ends + h).v - path.local(ends - h).v) / (2 * h)
+        errors.append(np.max(np.abs(cd - path.local(ends).a)))
+    peak = np.max(np.abs(path.local(np.linspace(0.5, 2.5, 401)).a))
+    assert errors[1] / peak < 1e-5
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)
 
 
 def test_figure_eight_spans_its_box_and_crosses_at_the_centre():

@@ -17,8 +17,9 @@ solved again with weights normalised by the limits,
     \tilde v = \text{geometric mean of the finite } \bar v_i,
 
 (the rates then minimise :math:`\sum_i (\dot x_i / \bar v_i)^2`: each joint moves in
-proportion to its limit), and then, round after round, each joint still over a bound gets its
-weight multiplied by :math:`4\,(\text{peak}/\text{bound})^2` (at most ``_ROUNDS`` solves).  Every
+proportion to its limit), and then, round after round, every weight is multiplied by
+:math:`\max(\rho_i, 1/2)^2`, :math:`\rho_i` the joint's peak over its bound (joints over a bound
+get stiffer, joints with room take more of the motion; at most ``_ROUNDS`` solves).  Every
 round's reference is a complete, exact solution of a posture problem with constant weights:
 FK equals the target to ``tol`` and the rates and accelerations are its exact derivatives.
 When the last round still breaks a bound, the path cannot be followed within the limits
@@ -37,7 +38,7 @@ from .two_link import where
 
 __all__ = ["RateBounds", "limited", "rate_bounds"]
 
-_ROUNDS = 6  # solves at most: the given weights, the normalised ones, then 4 re-weightings
+_ROUNDS = 8  # solves at most: the given weights, the normalised ones, then re-weightings
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,7 @@ class RateBounds:
         return (
             f"end-effector path cannot be followed within the joint {kind} limits at "
             f"{where(k, t)}: {self.names[i]} needs {value:.4g} {unit}, over {limit}, after "
-            f"{rounds} postures weighted for the limits; slow the path or change it "
+            f"{rounds} posture weightings (this one came closest); slow the path or change it "
             "(or raise ik.velocity_fraction / ik.max_acceleration)"
         )
 
@@ -135,13 +136,13 @@ def limited(solve_once, bounds: RateBounds, w: float, t):
     from ..errors import UnreachableError
 
     weights = np.full(bounds.velocity.size, w)
-    found, first_error = None, None
+    found, best, first_error = None, None, None
     for rounds in range(1, _ROUNDS + 1):
         try:
             sample = solve_once(weights)
         except UnreachableError as error:
             if found is not None:
-                raise UnreachableError(bounds.message(found, t, rounds - 1)) from None
+                raise UnreachableError(bounds.message(best, t, rounds - 1)) from None
             if first_error is not None or rounds > 1:
                 raise first_error or error
             first_error = error  # the given weights hit a limit: try the normalised ones
@@ -150,9 +151,11 @@ def limited(solve_once, bounds: RateBounds, w: float, t):
         found = bounds.violation(sample.v, sample.a)
         if found is None:
             return sample
+        if best is None or found[-1].max() < best[-1].max():
+            best = found  # the message names the round that came closest
         if rounds == 1 and first_error is None:
             weights = bounds.normalised_weights(w)
         else:
             peaks = found[-1]
-            weights = np.where(peaks > 1.0, weights * 4.0 * peaks**2, weights)
-    raise UnreachableError(bounds.message(found, t, _ROUNDS - 1))
+            weights = weights * np.maximum(peaks, 0.5) ** 2
+    raise UnreachableError(bounds.message(best, t, _ROUNDS))
