@@ -1,12 +1,17 @@
-"""Seconds to build the joint reference of a 10 s path at 1 kHz (10001 samples), per arm.
+"""Microseconds per sample to build the joint reference of a 10 s path at 1 kHz, per arm.
 
 Usage: python benchmarks/ik.py [--repeat N] [--duration S]
 
 For each robot (example-robot-data URDFs): a UR5 on a planar base on a vertical 0.2 m circle
 (posture "elbow up, tool down"), a Panda on a planar base on a tilted circle holding its initial
-hand orientation, and the paper's 2R arm through the same constrained solver (ik="pinocchio")
-and through the analytic 2R (ik="analytic") for scale.  Prints the median of N runs measured in
-this one process, microseconds per sample, and the largest FK error of the reference.
+hand orientation, TIAGo reduced (base, torso, 7 arm joints) on its base arc with a vertical
+0.08 m gripper circle, and the paper's 2R arm through the same constrained solver
+(ik="pinocchio") and through the analytic 2R (ik="analytic") for scale.  Prints the median of
+N runs measured in this one process, wall and CPU (``time.process_time``, less sensitive to a
+loaded machine) microseconds per sample, the largest FK error of the reference and the largest
+joint rate over its URDF velocity limit; beside them, the cost before the fast solver
+(issue 14), measured with this script on main at e13300d on the same 2-core machine (load
+average 8, one run): the per-sample Newton with finite-difference curvature.
 """
 
 from __future__ import annotations
@@ -33,6 +38,15 @@ UR_READY = {
     "wrist_1_joint": -H,
     "wrist_2_joint": -H,
     "wrist_3_joint": 0.0,
+}
+
+
+BEFORE = {  # us per sample, wall, main at e13300d (module docstring)
+    "UR5": 2687,
+    "Panda": 1589,
+    "TIAGo": 1698,
+    "paper 2R, constrained": 880,
+    "paper 2R, analytic": 1,
 }
 
 
@@ -67,8 +81,14 @@ def cases():
             "pinocchio",
             IKOptions(orientation="initial"),
         ),
-        ("TIAGo reduced, base arc, vertical gripper circle", tiago, arc, gripper, "pinocchio",
-         IKOptions()),
+        (
+            "TIAGo reduced, base arc, vertical gripper circle",
+            tiago,
+            arc,
+            gripper,
+            "pinocchio",
+            IKOptions(),
+        ),
         ("paper 2R, constrained solver", paper, line, flat, "pinocchio", IKOptions()),
         ("paper 2R, analytic", paper, line, flat, "analytic", IKOptions()),
     ]
@@ -81,16 +101,25 @@ def main() -> None:
     args = parser.parse_args()
     t = np.arange(0.0, args.duration + 5e-4, 1e-3)
     print(f"{t.size} samples ({args.duration:g} s at 1 kHz), median of {args.repeat} runs")
+    print(f"{'':52s} {'wall':>9s} {'CPU':>9s} {'before':>9s}  (us/sample)")
     for label, robot, base, ee, ik, options in cases():
-        times = []
+        walls, cpus = [], []
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ref = joint_reference(robot, t, base, ee, ik=ik, options=options)
-            times.append(time.perf_counter() - t0)
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
         fk = robot.frame_positions(robot.coords.configuration(ref.z))
         err = float(np.max(np.linalg.norm(fk - ref.ee.p, axis=1)))
-        med = statistics.median(times)
-        print(f"{label:52s} {med:7.2f} s  {1e6 * med / t.size:7.0f} us/sample  FK {err:.1e} m")
+        limit = np.asarray(robot.joint_limits.velocity)
+        arm = robot.arm_v_index
+        speed = float(np.max(np.max(np.abs(ref.zd[:, arm]), axis=0) / limit[arm]))
+        before = next(v for k, v in BEFORE.items() if label.startswith(k))
+        wall, cpu = (1e6 * statistics.median(x) / t.size for x in (walls, cpus))
+        print(
+            f"{label:52s} {wall:9.0f} {cpu:9.0f} {before:9d}  FK {err:.1e} m, "
+            f"rate <= {speed:.2f} x limit"
+        )
 
 
 if __name__ == "__main__":

@@ -171,3 +171,18 @@ def test_ik_table_reads_every_setting(paper):
     assert s.ik_options == IKOptions(0.1, (3.14, 0.0, 0.0), {"joint_1": 0.2}, 2.0, 0.01, 1e-11, 12)
     initial = scenario_from_dict(with_sections(paper, ik={"orientation": "initial"}))
     assert initial.ik_options.orientation == "initial"
+    assert initial.ik_options.velocity_fraction == 0.9
+    assert initial.ik_options.max_acceleration == {}
+
+
+def test_ik_table_reads_the_rate_bounds(paper):
+    """[ik] velocity_fraction and max_acceleration (by joint, with default) reach IKOptions."""
+    section = {"velocity_fraction": 0.7, "max_acceleration": {"joint_1": 3.0, "default": 5}}
+    opts = scenario_from_dict(with_sections(paper, ik=section)).ik_options
+    assert opts.velocity_fraction == 0.7
+    assert opts.max_acceleration == {"joint_1": 3.0, "default": 5.0}
+    bad = {"max_acceleration": {"joint_1": "fast"}}
+    with pytest.raises(ConfigError, match=r"ik.max_acceleration.joint_1 must be a number"):
+        scenario_from_dict(with_sections(paper, ik=bad), source="s.toml")
+    with pytest.raises(ConfigError, match=r"velocity_fraction must be > 0"):
+        scenario_from_dict(with_sections(paper, ik={"velocity_fraction": -1.0}), source="s.toml")
