@@ -9,9 +9,9 @@ hand orientation, TIAGo reduced (base, torso, 7 arm joints) on its base arc with
 (ik="pinocchio") and through the analytic 2R (ik="analytic") for scale.  Prints the median of
 N runs measured in this one process, wall and CPU (``time.process_time``, less sensitive to a
 loaded machine) microseconds per sample, the largest FK error of the reference and the largest
-joint rate over its URDF velocity limit; beside them, the cost before the fast solver
-(issue 14), measured with this script on main at e13300d on the same 2-core machine (load
-average 8, one run): the per-sample Newton with finite-difference curvature.
+joint rate over its URDF velocity limit; beside them, the CPU cost before the fast solver
+(issue 14: per-sample Newton with finite-difference curvature), measured with this script on
+main at e13300d (3 s paths, one run) on the same 2-core machine at load average 14.
 """
 
 from __future__ import annotations
@@ -41,11 +41,11 @@ UR_READY = {
 }
 
 
-BEFORE = {  # us per sample, wall, main at e13300d (module docstring)
-    "UR5": 2687,
-    "Panda": 1589,
-    "TIAGo": 1698,
-    "paper 2R, constrained": 880,
+BEFORE = {  # CPU us per sample, main at e13300d, 3 s paths (module docstring)
+    "UR5": 1525,
+    "Panda": 1492,
+    "TIAGo": 1418,
+    "paper 2R, constrained": 1181,
     "paper 2R, analytic": 1,
 }
 
@@ -101,7 +101,7 @@ def main() -> None:
     args = parser.parse_args()
     t = np.arange(0.0, args.duration + 5e-4, 1e-3)
     print(f"{t.size} samples ({args.duration:g} s at 1 kHz), median of {args.repeat} runs")
-    print(f"{'':52s} {'wall':>9s} {'CPU':>9s} {'before':>9s}  (us/sample)")
+    print(f"{'':52s} {'wall':>9s} {'CPU':>9s} {'CPU before':>11s}  (us/sample)")
     for label, robot, base, ee, ik, options in cases():
         walls, cpus = [], []
         for _ in range(args.repeat):
@@ -117,7 +117,7 @@ def main() -> None:
         before = next(v for k, v in BEFORE.items() if label.startswith(k))
         wall, cpu = (1e6 * statistics.median(x) / t.size for x in (walls, cpus))
         print(
-            f"{label:52s} {wall:9.0f} {cpu:9.0f} {before:9d}  FK {err:.1e} m, "
+            f"{label:52s} {wall:9.0f} {cpu:9.0f} {before:11d}  FK {err:.1e} m, "
             f"rate <= {speed:.2f} x limit"
         )
 
