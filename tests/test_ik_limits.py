@@ -196,7 +196,9 @@ def test_target_beyond_reach_names_time_and_distance():
     with pytest.raises(UnreachableError) as info:
         joint_reference(robot, np.linspace(0, 2, 201), None, segment)
     msg = str(info.value)
-    assert msg.startswith("end-effector target out of reach at t = 1.060 s: within its limits")
+    # the reach boundary lies between x = 0.8374 and 0.8436 m on this segment; the septic
+    # scaling passes x = 0.8349 at t = 1.04 s and 0.8436 at 1.05 s
+    assert msg.startswith("end-effector target out of reach at t = 1.050 s: within its limits")
     assert "gets no closer than 0.00" in msg and "m from panda_joint1" in msg
 
 
