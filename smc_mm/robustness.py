@@ -9,11 +9,12 @@ by the motors): :math:`\dot v = \mathrm{ABA}(q, v, \mathrm{clip}(\tau, \bar\tau(
 :math:`n_i` is band-limited Gaussian noise of unit variance: white noise through a first-order
 low-pass of cutoff :math:`f_c` on the control grid,
 
-.. math:: n_{k+1} = \alpha n_k + \sqrt{1 - \alpha^2}\, w_k, \quad \alpha = e^{-2\pi f_c T_c},
-          \quad w_k, n_0 \sim \mathcal N(0, 1),
+.. math:: n_0 = w_0, \quad n_{k} = \alpha n_{k-1} + \sqrt{1 - \alpha^2}\, w_k, \quad
+          \alpha = e^{-2\pi f_c T_c}, \quad w_k \sim \mathcal N(0, 1) \text{ independent},
 
-stationary from the first sample (lag-one correlation :math:`\alpha`).  :math:`d` is sampled at
-the control instants and held over each period, like the command.
+stationary from the first sample: :math:`\mathrm{Var}\, n_k = 1` and
+:math:`\mathrm{Cov}(n_j, n_{j+m}) = \alpha^m` for every k, j (each draw is used once).
+:math:`d` is sampled at the control instants and held over each period, like the command.
 
 **Measurement noise.**  The controller sees :math:`\tilde q_k = q_k \oplus \delta q_k` (on the
 manifold: ``pin.integrate``, so a planar or continuous joint stays valid) and
@@ -143,7 +144,7 @@ class Disturbance:
             col = w[:, j].tolist()
             y = col[0]
             res = [y]
-            for wk in col[:-1]:
+            for wk in col[1:]:
                 y = alpha * y + beta * wk
                 res.append(y)
             out[:, j] = res

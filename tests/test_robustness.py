@@ -115,6 +115,30 @@ def test_band_limited_noise_statistics_and_seed():
     assert np.abs(other - d).max() > 0.1
 
 
+def test_band_limited_noise_is_stationary_from_its_first_sample():
+    """Over 4000 seeds, Var n_k = 1 at every sample and Cov(n_k, n_k+1) = alpha (closed form).
+
+    The filter n_0 = w_0, n_k = alpha n_k-1 + sqrt(1 - alpha^2) w_k keeps the unit variance of
+    its start; a draw used twice (n_0 and the first innovation) would give Var n_1 =
+    (alpha + beta)^2 = 1.8 here.  Over M independent seeds the sample variance of a unit
+    Gaussian has standard error sqrt(2 / M) and the sample covariance of two with correlation
+    rho sqrt((1 + rho^2) / M); each check allows 5 standard errors.
+    """
+    fc, dt, n, seeds = 20.0, 1e-3, 60, 4000
+    alpha = math.exp(-2.0 * math.pi * fc * dt)
+    x = np.array(
+        [
+            Disturbance(noise_std=1.0, bandwidth=fc, seed=s).unit_noise(n, 1, dt)[:, 0]
+            for s in range(seeds)
+        ]
+    )
+    var = (x**2).mean(axis=0)  # the mean is 0 by construction
+    assert np.all(np.abs(var - 1.0) < 5.0 * math.sqrt(2.0 / seeds)), var[[0, 1, 2, 5, 50]]
+    cov = (x[:, :-1] * x[:, 1:]).mean(axis=0)
+    se = math.sqrt((1.0 + alpha**2) / seeds)
+    assert np.all(np.abs(cov - alpha) < 5.0 * se), cov[[0, 1, 2, 5]]
+
+
 def test_measurement_noise_statistics_and_seed():
     """White measurement noise: mean 0 and the asked std per coordinate (5 standard errors)."""
     n = 50_000
