@@ -10,7 +10,7 @@ import pytest
 from sweep_files import TINY_SWEEP, paper_body, write
 
 from smc_mm import ConfigError, load_scenario
-from smc_mm.scenario.sweep import read_sweep
+from smc_mm.scenario.sweep import GridAxis, read_sweep
 from smc_mm.scenario.table import Table
 from smc_mm.sweep.cases import case_id, case_index, chunk_cases, n_chunks, sweep_cases
 
@@ -149,3 +149,121 @@ def test_batch_case_applies_every_kind_of_parameter(tmp_path):
     }
     assert b.disturbance.seed == 4 and isinstance(b.disturbance.seed, int)
     assert b.noise.v_std == 1e-3 and b.label == "c3"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "disturbance.seed = [1.5]",
+            r"sweep\.disturbance\.seed values must be integers >= 0 .* 1\.5",
+        ),
+        ("noise.seed = [2, 3.0]", r"sweep\.noise\.seed values must be integers >= 0 .* 3\.0"),
+        ("noise.seed = [-1]", r"sweep\.noise\.seed values must be integers >= 0 .* -1"),
+        (
+            "noise.seed = [true]",
+            r"sweep\.noise\.seed must be a list of finite numbers, got \[True\]",
+        ),
+        ('"disturbance.seed" = ["1"]', r"sweep\.disturbance\.seed must be a list of finite"),
+        (
+            "noise.seed = { uniform = [0, 10] }\nsamples = 2\nseed = 1",
+            r"sweep\.noise\.seed is a seed and cannot be a uniform draw; give a list of integers",
+        ),
+        (
+            "disturbance.seed = { normal = [5, 1] }",
+            r"sweep\.disturbance\.seed is a seed and cannot be a normal draw",
+        ),
+        (
+            "disturbance.seed = { linspace = [0, 1, 3] }",
+            r"sweep\.disturbance\.seed values must be integers >= 0 .* 0\.5",
+        ),
+        (
+            "noise.seed = { logspace = [1, 50, 3] }",
+            r"sweep\.noise\.seed values must be integers >= 0 .* 7\.07",
+        ),
+    ],
+)
+def test_non_integer_seeds_are_refused_everywhere(text, message):
+    """A seed is never rounded nor drawn: lists, grids and draws of seeds must be integers >= 0.
+
+    `[disturbance] seed = 1.5` is refused by its section; a swept seed must be too, or the
+    run would use int(1.5) = 1 while results.csv records 1.5.
+    """
+    with pytest.raises(ConfigError, match=message) as info:
+        spec_of("[sweep]\n" + text)
+    assert "\n" not in str(info.value)
+
+
+def test_integer_seed_grids_are_kept_as_integers():
+    """Seed lists and integral linspace grids give int values (what the run and the table use)."""
+    spec = spec_of("[sweep]\nnoise.seed = [0, 7]\ndisturbance.seed = { linspace = [0, 10, 3] }")
+    assert [a.values for a in spec.grid] == [(0, 7), (0, 5, 10)]
+    assert all(type(x) is int for a in spec.grid for x in a.values)
+
+
+def test_a_swept_seed_that_is_not_an_integer_is_refused_by_batch_case(tmp_path):
+    """batch_case refuses a non-integer seed (a hand-made case) instead of rounding it."""
+    from smc_mm.sweep.cases import SweepCase, batch_case
+
+    scenario = load_scenario(write(tmp_path, paper_body() + "\n[sweep]\nk = [1.0]\n"))
+    names = ["base_x", "base_y", "base_yaw", "joint_1", "joint_2"]
+    with pytest.raises(ConfigError, match=r"disturbance\.seed must be an integer >= 0 .* 1\.5"):
+        batch_case(scenario, SweepCase(0, {"disturbance.seed": 1.5}), names)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "disturbance.constant.joint_1 = [0.5, 1.0]",
+        '"disturbance.constant.joint_1" = [0.5, 1.0]',
+        "[sweep.disturbance.constant]\njoint_1 = [0.5, 1.0]",
+    ],
+)
+def test_documented_dotted_per_coordinate_names_are_accepted(text):
+    """`disturbance.constant.joint_1 = [...]` (TOML dotted keys) is the quoted name's axis."""
+    spec = spec_of("[sweep]\n" + text)
+    assert spec.grid == (GridAxis("disturbance.constant.joint_1", (0.5, 1.0)),)
+
+
+def test_every_per_coordinate_prefix_takes_dotted_keys():
+    """noise.q_std, initial.offset, plant.joint_mass_scale, ... as dotted keys, grids or draws."""
+    spec = spec_of(
+        "[sweep]\nnoise.q_std.joint_1 = [1e-4, 1e-3]\nnoise.v_std.base_x = { uniform = [0, 1] }\n"
+        "initial.offset.joint_2 = [0.1]\nplant.joint_mass_scale.joint_1 = [0.9, 1.1]\n"
+        "disturbance.amplitude.joint_2 = { linspace = [0, 1, 2] }\nseed = 1"
+    )
+    assert spec.names == (
+        "noise.q_std.joint_1",
+        "initial.offset.joint_2",
+        "plant.joint_mass_scale.joint_1",
+        "disturbance.amplitude.joint_2",
+        "noise.v_std.base_x",
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "disturbance.constant.joint_9 = [0.5]",
+            r"sweep\.disturbance\.constant\.joint_9: unknown coordinate 'joint_9'; "
+            r"coordinates: base_x, base_y, base_yaw, joint_1, joint_2",
+        ),
+        (
+            "noise.q_std.elbow = [1e-3]",
+            r"sweep\.noise\.q_std\.elbow: unknown coordinate 'elbow'; coordinates: base_x",
+        ),
+        (
+            "plant.joint_mass_scale.joint_7 = [1.1]",
+            r"sweep\.plant\.joint_mass_scale\.joint_7: unknown joint 'joint_7'; joints: ",
+        ),
+    ],
+)
+def test_an_unknown_coordinate_is_named_with_the_valid_ones(tmp_path, text, message):
+    """A dotted name with a coordinate the robot lacks: that coordinate and the valid ones."""
+    from smc_mm.sweep.cases import check_parameters
+
+    scenario = load_scenario(write(tmp_path, paper_body() + "\n[sweep]\n" + text + "\n"))
+    names = ["base_x", "base_y", "base_yaw", "joint_1", "joint_2"]
+    with pytest.raises(ConfigError, match=message):
+        check_parameters(scenario, scenario.sweep, names, ["joint_1", "joint_2"])

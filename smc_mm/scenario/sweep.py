@@ -29,7 +29,10 @@ and ``initial.rate_offset.<coordinate>`` (added to the scenario's offsets);
 ``disturbance.<p>`` for ``p`` in ``constant``, ``amplitude``, ``frequency``, ``phase``,
 ``noise_std``, ``bandwidth``, ``seed``, and ``noise.<p>`` for ``q_std``, ``v_std``, ``seed``
 (see :mod:`smc_mm.robustness`), the per-coordinate ones also by coordinate, as
-``disturbance.constant.<coordinate>`` (replacing the scenario's value for that coordinate).
+``disturbance.constant.<coordinate>`` (replacing the scenario's value for that coordinate),
+quoted or as TOML dotted keys.  A seed (``disturbance.seed``, ``noise.seed``) takes integers
+>= 0 only: a list of integers or a grid whose values are all integers, never a random draw
+(a seed is not rounded).
 """
 
 from __future__ import annotations
@@ -175,13 +178,24 @@ class SweepSpec:
         return tuple(a.name for a in self.grid) + tuple(d.name for d in self.draws)
 
 
+def _per_coordinate(name: str) -> bool:
+    """True when ``name`` takes a coordinate or joint after it (``disturbance.constant``)."""
+    return bool(_PATTERN_RE.match(name + ".x"))
+
+
 def _flatten(data: dict, prefix: str = "") -> dict:
-    """``{"plant": {"mass_scale": x}}`` -> ``{"plant.mass_scale": x}`` (spec tables stay)."""
+    """``{"plant": {"mass_scale": x}}`` -> ``{"plant.mass_scale": x}`` (spec tables stay).
+
+    A table under a per-coordinate name (TOML's ``disturbance.constant.joint_1 = [...]``) is
+    flattened to ``disturbance.constant.joint_1`` unless it names a grid or a distribution.
+    """
     out = {}
     for key, value in data.items():
         name = f"{prefix}{key}"
         kinds = {*GRIDS, *DISTRIBUTIONS}
-        is_spec = isinstance(value, dict) and (bool(set(value) & kinds) or is_parameter(name))
+        is_spec = isinstance(value, dict) and (
+            bool(set(value) & kinds) or (is_parameter(name) and not _per_coordinate(name))
+        )
         if isinstance(value, dict) and not is_spec:
             out.update(_flatten(value, name + "."))
         else:
@@ -193,7 +207,32 @@ def _number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+def _is_seed(name: str) -> bool:
+    return name.rsplit(".", 1)[-1] == "seed"
+
+
+def _seed_axis(where: str, axis: GridAxis | Draw) -> GridAxis:
+    """A seed axis with integer values >= 0 (a seed is not rounded, nor drawn at random)."""
+    if isinstance(axis, Draw):
+        raise ConfigError(
+            f"{where}: sweep.{axis.name} is a seed and cannot be a {axis.dist} draw; "
+            f"give a list of integers >= 0, e.g. [0, 1, 2]"
+        )
+    for x in axis.values:
+        integral = isinstance(x, int) or (axis.kind != "list" and float(x).is_integer())
+        if isinstance(x, bool) or not integral or x < 0:
+            raise ConfigError(
+                f"{where}: sweep.{axis.name} values must be integers >= 0 (seeds), got {x!r}"
+            )
+    return GridAxis(axis.name, tuple(int(x) for x in axis.values), axis.kind)
+
+
 def _read_axis(where: str, name: str, value) -> GridAxis | Draw:
+    axis = _read_values(where, name, value)
+    return _seed_axis(where, axis) if _is_seed(name) else axis
+
+
+def _read_values(where: str, name: str, value) -> GridAxis | Draw:
     if isinstance(value, list):
         if not value:
             raise ConfigError(f"{where}: sweep.{name} is an empty grid; give at least one value")
@@ -202,6 +241,8 @@ def _read_axis(where: str, name: str, value) -> GridAxis | Draw:
         if not ok:
             want = "strings" if strings else "finite numbers"
             raise ConfigError(f"{where}: sweep.{name} must be a list of {want}, got {value!r}")
+        if _is_seed(name):
+            return GridAxis(name, tuple(value))  # checked as integers by _seed_axis
         return GridAxis(name, tuple(value if strings else map(float, value)))
     if not isinstance(value, dict) or len(value) != 1:
         raise ConfigError(

@@ -173,8 +173,12 @@ def _robustness(base, kind, params: dict, prefix: str, names):
             )
             table[coord] = float(value)
             changes[field_name] = table
+        elif field_name in _INT_FIELDS:
+            if isinstance(value, bool) or not float(value).is_integer() or value < 0:
+                raise ConfigError(f"{prefix}{key} must be an integer >= 0 (a seed), got {value!r}")
+            changes[field_name] = int(value)
         else:
-            changes[field_name] = int(value) if field_name in _INT_FIELDS else float(value)
+            changes[field_name] = float(value)
     return dataclasses.replace(spec, **changes)
 
 
