@@ -16,7 +16,10 @@ What is checked:
   NaN, ``tau_limit`` may be +inf, never negative); ``t`` strictly increasing; ``arm_index``
   integers in [0, nv), no repeats;
 - against the rebuilt robot (:func:`check_against_robot`): nq, nv and the coordinate names,
-  and every (cos, sin) pair of q (planar yaw, continuous joints) of unit norm.
+  every (cos, sin) pair of q (planar yaw, continuous joints) of unit norm, and the end
+  effector (:func:`check_end_effector`): ``ee_pos`` is the forward kinematics of ``q`` and
+  ``ee_ref`` that of the joint reference ``z_ref``, to :data:`EE_TOLERANCE` (a swapped pair
+  is named as swapped).
 
 A new key of ``RobotModel.describe()`` is one line in :data:`ROBOT_KEYS`.  Plain numpy.
 """
@@ -34,6 +37,7 @@ from .robot.passive import PASSIVE_MODES
 
 __all__ = [
     "ARRAY_RULES",
+    "EE_TOLERANCE",
     "HEADER_KEYS",
     "ROBOT_KEYS",
     "UNIT_TOLERANCE",
@@ -41,11 +45,20 @@ __all__ = [
     "check_against_robot",
     "check_angular",
     "check_arrays",
+    "check_end_effector",
     "check_header",
 ]
 
 UNIT_TOLERANCE = 1e-6
 """How far from 1 a stored (cos, sin) pair's norm may be (float rounding over long runs)."""
+
+EE_TOLERANCE = 1e-6
+"""How far [m] a stored end-effector position may be from the forward kinematics it records.
+
+``simulate`` stores ``ee_pos = FK(q)`` exactly and ``ee_ref`` is the path, which the reference's
+inverse kinematics reaches to about 1e-15 m, so 1 um is rounding times 1e9 and still far below
+any error a reader of the file could mistake for tracking.
+"""
 
 _NUMBER = "number"
 _STR_LIST = "list of strings"
@@ -332,3 +345,39 @@ def check_against_robot(result, robot, path) -> None:
                 f"{path}: array q columns {ic}, {is_} are a (cos, sin) pair of norm "
                 f"{norm[k]:.6g} at sample {k} (t = {result.t[k]:g} s); it must be 1"
             )
+    check_end_effector(result, robot, path)
+
+
+def _farthest(a: np.ndarray, b: np.ndarray) -> tuple[int, float]:
+    """The sample where two (N, 3) position arrays are farthest apart, and that distance [m]."""
+    d = np.linalg.norm(a - b, axis=1)
+    k = int(np.argmax(d))
+    return k, float(d[k])
+
+
+def check_end_effector(result, robot, path) -> None:
+    """``ee_pos`` against FK(q) and ``ee_ref`` against FK(z_ref), to :data:`EE_TOLERANCE`.
+
+    Raises:
+        ResultFileError: names the array, the distance [m], the sample and its time; when
+            the two arrays fit each other's kinematics, says they are swapped.
+    """
+    fk = robot.frame_positions(result.q)
+    fk_ref = robot.frame_positions(robot.coords.configuration(result.z_ref))
+    k, off = _farthest(result.ee_pos, fk)
+    k_ref, off_ref = _farthest(result.ee_ref, fk_ref)
+    if off <= EE_TOLERANCE and off_ref <= EE_TOLERANCE:
+        return
+    if _farthest(result.ee_ref, fk)[1] <= EE_TOLERANCE < off:
+        raise ResultFileError(
+            f"{path}: arrays ee_pos and ee_ref are swapped: ee_ref is the forward kinematics of "
+            f"q and ee_pos is {off:.3g} m from it at sample {k} (t = {result.t[k]:g} s)"
+        )
+    name, what, k, off = (
+        ("ee_pos", "q", k, off) if off > EE_TOLERANCE else ("ee_ref", "z_ref", k_ref, off_ref)
+    )
+    raise ResultFileError(
+        f"{path}: array {name} is not the end effector's forward kinematics of {what}: "
+        f"{off:.3g} m from it at sample {k} (t = {result.t[k]:g} s); tolerance "
+        f"{EE_TOLERANCE:g} m"
+    )

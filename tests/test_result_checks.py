@@ -316,3 +316,46 @@ def test_load_of_a_directory(tmp_path):
     """A directory given as the result file says it is a directory."""
     with pytest.raises(ResultFileError, match="is a directory"):
         SimulationResult.load(tmp_path)
+
+
+def _swap(arr, hdr):
+    arr["ee_pos"], arr["ee_ref"] = arr["ee_ref"].copy(), arr["ee_pos"].copy()
+
+
+def _shift(name, sample, dx):
+    def mutate(arr, hdr):
+        arr[name][sample if sample is not None else slice(None), 0] += dx
+
+    return mutate
+
+
+@pytest.mark.parametrize(
+    ("mutate", "words"),
+    [
+        (_swap, ["arrays ee_pos and ee_ref are swapped", "ee_ref is the forward kinematics of q"]),
+        (
+            _shift("ee_pos", None, 1.0),
+            ["array ee_pos is not the end effector's forward kinematics of q: 1 m", "1e-06 m"],
+        ),
+        (
+            _shift("ee_pos", 30, 1e-3),
+            ["ee_pos", "forward kinematics of q: 0.001 m from it at sample 30 (t = 0.03 s)"],
+        ),
+        (
+            _shift("ee_ref", 12, -0.25),
+            ["array ee_ref is not the end effector's forward kinematics of z_ref: 0.25 m", "12"],
+        ),
+    ],
+    ids=["swapped", "ee_pos+1m", "ee_pos+1mm-at-one-sample", "ee_ref-0.25m"],
+)
+def test_end_effector_arrays_must_be_the_forward_kinematics(good, tmp_path, mutate, words):
+    """ee_pos must be FK(q) and ee_ref FK(z_ref), to 1 um (EE_TOLERANCE), computed on load."""
+    _refused(good, tmp_path, mutate, *words)
+
+
+def test_end_effector_within_the_tolerance_loads(good, tmp_path):
+    """A 1e-9 m change of ee_pos (far inside EE_TOLERANCE = 1e-6 m) still loads."""
+    from smc_mm.result_checks import EE_TOLERANCE
+
+    assert EE_TOLERANCE == 1e-6
+    SimulationResult.load(write_result(good, tmp_path / "ok.npz", _shift("ee_pos", None, 1e-9)))
