@@ -65,7 +65,7 @@ def prepare(scenario: Scenario) -> Prepared:
         elbow=scenario.elbow,
         options=scenario.ik_options,
     )
-    actuators = resolve_actuators(plant, scenario.actuators)
+    actuators = resolve_actuators(plant, scenario.actuators, scenario.source)
     names = plant.coordinate_names
     q0, v0 = initial_state(
         plant,

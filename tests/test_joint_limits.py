@@ -164,3 +164,61 @@ def test_scenario_bad_actuator_kind(entry, message):
     data["actuators"] = {"joint_1": entry}
     with pytest.raises(ConfigError, match=message):
         scenario_from_dict(data)
+
+
+@pytest.mark.parametrize(
+    ("actuators", "how"),
+    [
+        ({}, "the default"),
+        ({"default": {"kind": "urdf"}}, "the default"),
+        ({"default": {"kind": "urdf", "model": "dc_motor"}}, "the default"),
+        ({"default": {"kind": "unlimited"}, "bare": {"kind": "urdf"}}, "named"),
+    ],
+)
+def test_urdf_kind_on_a_joint_without_a_urdf_effort_is_refused(small, actuators, how):
+    """kind = "urdf" where the URDF gives effort 0: refused naming the joint and the URDF.
+
+    Unlimited must be asked for; a URDF limit of 0 would otherwise make it silently.
+    """
+    from smc_mm.scenario.plant import read_actuators
+    from smc_mm.scenario.plant import resolve_actuators as resolve
+    from smc_mm.scenario.table import Table
+
+    spec = read_actuators(Table(copy.deepcopy(actuators), "actuators", "s.toml"))
+    with pytest.raises(ConfigError) as info:
+        resolve(small, spec, "s.toml")
+    msg = str(info.value)
+    assert msg.startswith(f"s.toml: actuators of kind 'urdf' ({how}) on joints whose URDF")
+    assert f"no effort limit (0 or missing) in {small.source_urdf}: bare;" in msg
+    assert 'default = { kind = "unlimited" }' in msg and "\n" not in msg
+
+
+def test_urdf_kind_on_joints_without_a_limit_tag_names_them_all(tmp_path):
+    """A joint with no <limit> at all and one with effort 0: both named, in coordinate order."""
+    text = URDF.replace('<limit effort="5" velocity="4"/>', "")
+    path = tmp_path / "bare.urdf"
+    path.write_text(text, encoding="utf-8")
+    robot = RobotModel(path, base="planar", ee_frame="tip")
+    from smc_mm.scenario.plant import resolve_actuators as resolve
+
+    with pytest.raises(ConfigError, match=r": cont, bare; give them a limit"):
+        resolve(robot, {}, "s.toml")
+
+
+@pytest.mark.parametrize(
+    "actuators",
+    [
+        {"default": {"kind": "unlimited"}},
+        {"bare": {"kind": "unlimited"}},
+        {"bare": {"kind": "constant", "max": 4.0}},
+    ],
+)
+def test_asking_for_unlimited_or_a_limit_is_accepted(small, actuators):
+    """Unlimited asked for, or a limit given, on the effortless joint: accepted."""
+    from smc_mm.scenario.plant import read_actuators
+    from smc_mm.scenario.plant import resolve_actuators as resolve
+    from smc_mm.scenario.table import Table
+
+    lim = resolve(small, read_actuators(Table(copy.deepcopy(actuators), "actuators", "s.toml")))
+    bare = dict(zip(lim.names, lim.limits))["bare"]
+    assert bare.stall == actuators.get("bare", {}).get("max", np.inf)

@@ -71,18 +71,41 @@ def read_actuators(tab: Table) -> dict[str, TorqueSpeedLimit | UrdfLimit]:
     return out
 
 
-def resolve_actuators(robot, spec: Mapping[str, TorqueSpeedLimit | UrdfLimit]) -> ActuatorLimits:
+def resolve_actuators(
+    robot, spec: Mapping[str, TorqueSpeedLimit | UrdfLimit], source: str = "[actuators]"
+) -> ActuatorLimits:
     """The limits of ``[actuators]`` on a built robot (URDF limits where not named).
 
+    A joint whose limit is ``kind = "urdf"`` (named, or by ``default``) must have a URDF
+    effort limit: an effort of 0 or none would silently leave it unlimited, which a scenario
+    must ask for (``{ kind = "unlimited" }``).
+
     Raises:
-        ConfigError: a name that is not a coordinate of the robot (the message lists them).
+        ConfigError: a name that is not a coordinate of the robot (the message lists them), or
+            ``kind = "urdf"`` on joints without a URDF effort (the message names them and the
+            URDF).
     """
     named = dict(spec)
     default = named.pop("default", UrdfLimit())
     base = {robot.coordinate_names[i] for i in robot.base_v_index}
     overrides = {n: default for n in robot.coordinate_names if n not in base}
     overrides.update(named)
-    return ActuatorLimits.from_urdf(robot, overrides=overrides)
+    limits = ActuatorLimits.from_urdf(robot, overrides=overrides)
+    urdf = robot.joint_limits
+    effortless = [
+        n
+        for n, effort in zip(urdf.names, urdf.effort)
+        if isinstance(overrides.get(n), UrdfLimit) and not (0.0 < float(effort) < float("inf"))
+    ]
+    if effortless:
+        how = "named" if all(n in named for n in effortless) else "the default"
+        raise ConfigError(
+            f"{source}: actuators of kind 'urdf' ({how}) on joints whose URDF gives no effort "
+            f"limit (0 or missing) in {robot.source_urdf}: {', '.join(effortless)}; give them a limit "
+            f'(joint = {{ kind = "constant", max = ... }}) or ask for unlimited ones '
+            f'(default = {{ kind = "unlimited" }} or per joint)'
+        )
+    return limits
 
 
 def _numbers_by_name(tab: Table, key: str) -> dict[str, float]:
