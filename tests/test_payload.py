@@ -103,6 +103,20 @@ def test_payload_bisection_brackets_the_closed_form_mass(tmp_path, cli):
     [
         (("tolerance = 0.002", "tolerance = 0.0"), "payload.tolerance must be finite and > 0"),
         (("[payload]", "[payloadx]"), "no [payload] section"),
+        (
+            ("startup = 0.3", "startup = 5"),
+            "payload.startup = 5 s leaves fewer than 2 samples of the 0.6 s run for the torque "
+            "check; use a startup <= 0.599 s",
+        ),
+        (("startup = 0.3", "startup = 0.6"), "payload.startup = 0.6 s leaves fewer than 2"),
+        (
+            (
+                "duration = 0.6\n[metrics]\ntransient = 0.3\n[payload]\n"
+                "max_ee_rms = 1.0       # [m] only the torque decides\nstartup = 0.3\n",
+                "duration = 0.2\n[metrics]\ntransient = 0.1\n[payload]\nmax_ee_rms = 1.0\n",
+            ),
+            "payload.startup = 0.5 s (the default) leaves fewer than 2 samples of the 0.2 s run",
+        ),
     ],
 )
 def test_bad_payload_input_is_one_line(tmp_path, cli, edit, message):

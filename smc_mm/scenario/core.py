@@ -147,7 +147,7 @@ def scenario_from_dict(
     noise = read_noise(top.sub("noise"))
     cases = read_cases(top, controller)
     sweep = read_sweep(top.sub("sweep"))
-    payload = read_payload(top.sub("payload"))
+    payload = read_payload(top.sub("payload"), simulation)
     top.finish()
     return Scenario(
         name=name,

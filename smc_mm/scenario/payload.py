@@ -61,8 +61,15 @@ class PayloadSpec:
             )
 
 
-def read_payload(tab: Table) -> PayloadSpec | None:
-    """The ``[payload]`` section (``None`` when absent)."""
+def read_payload(tab: Table, simulation=None) -> PayloadSpec | None:
+    """The ``[payload]`` section (``None`` when absent).
+
+    Args:
+        tab: The section.
+        simulation: The scenario's :class:`~smc_mm.simulator.SimulationConfig`; when given,
+            ``startup`` (given or default) must leave at least 2 samples of the run for the
+            torque check, as ``[metrics] transient`` must for the error metrics.
+    """
     if not tab.data:
         tab.finish()
         return None
@@ -80,5 +87,14 @@ def read_payload(tab: Table) -> PayloadSpec | None:
         if str(exc).startswith(tab.source):
             raise
         raise ConfigError(f"{tab.source}: {exc}") from None
+    if simulation is not None:
+        last_but_one = (simulation.n_steps - 1) * simulation.dt
+        if last_but_one < spec.startup - 1e-12:
+            given = "" if "startup" in tab.data else " (the default)"
+            raise ConfigError(
+                f"{tab.source}: payload.startup = {spec.startup:g} s{given} leaves fewer than 2 "
+                f"samples of the {simulation.duration:g} s run for the torque check; use a "
+                f"startup <= {last_but_one:g} s or a longer simulation.duration"
+            )
     tab.finish()
     return spec

@@ -101,8 +101,8 @@ def resolve_actuators(
         how = "named" if all(n in named for n in effortless) else "the default"
         raise ConfigError(
             f"{source}: actuators of kind 'urdf' ({how}) on joints whose URDF gives no effort "
-            f"limit (0 or missing) in {robot.source_urdf}: {', '.join(effortless)}; give them a limit "
-            f'(joint = {{ kind = "constant", max = ... }}) or ask for unlimited ones '
+            f"limit (0 or missing) in {robot.source_urdf}: {', '.join(effortless)}; give them a "
+            f'limit (joint = {{ kind = "constant", max = ... }}) or ask for unlimited ones '
             f'(default = {{ kind = "unlimited" }} or per joint)'
         )
     return limits
