@@ -47,6 +47,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+from . import strict_json
 from .atomic import fsync_directory, fsync_file, retarget_error, write_text_atomic
 from .errors import ConfigError, OutputFolderError
 from .signals import signals_deferred
@@ -296,7 +297,7 @@ class OutputFolder:
             "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             **self.info,
         }
-        write_text_atomic(temp / MARKER, json.dumps(marker, indent=2) + "\n")
+        write_text_atomic(temp / MARKER, strict_json.dumps(marker, indent=2) + "\n")
         _fsync_tree(temp)
         parent = self.target.parent
         with signals_deferred(), self._parent_lock(create=False):

@@ -15,11 +15,11 @@ an earlier ``OUT`` as it was, and a folder smc_mm did not write is never touched
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Sequence
 from pathlib import Path
 
+from . import strict_json
 from .atomic import write_text_atomic
 from .controllers import SmcGains
 from .metrics import compute_metrics, limit_violations
@@ -231,4 +231,4 @@ def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fp
         save_figures({"summary": fig}, out)
     doc = {"scenario": scenario.describe(), "transient_s": scenario.transient, "cases": records}
     doc.update(extra or {})
-    write_text_atomic(out / "metrics.json", json.dumps(doc, indent=2, allow_nan=True) + "\n")
+    write_text_atomic(out / "metrics.json", strict_json.dumps(doc, indent=2) + "\n")

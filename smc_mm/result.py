@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from . import strict_json
 from ._validate import check_path
 from .atomic import atomic_path
 from .errors import ConfigError, ResultFileError
@@ -159,7 +160,7 @@ class SimulationResult:
             "controller_state": list(state),
         }
         try:
-            text = json.dumps(header)
+            text = strict_json.dumps(header)
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"result metadata is not plain JSON data: {exc}") from None
         arrays["header"] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)

@@ -85,6 +85,9 @@ def test_payload_bisection_brackets_the_closed_form_mass(tmp_path, cli):
     (tmp_path / "p.toml").write_text(SCENARIO)
     proc = cli("payload", tmp_path / "p.toml", "--out", tmp_path / "out")
     assert proc.returncode == 0, proc.stderr
+    from test_strict_json import assert_strict_files
+
+    assert assert_strict_files(tmp_path / "out") >= 1  # payload.json: no NaN / Infinity tokens
     doc = json.loads((tmp_path / "out" / "payload.json").read_text())
     (case,) = doc["cases"]
     m_star = (TAU_MAX / G - M_LINK * L / 2) / L

@@ -363,3 +363,14 @@ def test_lost_local_worker_is_one_line_and_the_rerun_finishes(longer):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     pd.testing.assert_frame_equal(table(out), longer["reference"])
+
+
+def test_every_json_the_sweep_writes_is_strict(tiny):
+    """Chunks (diverged_at_s is NaN for ok cases), marker, summary, metrics: no NaN tokens."""
+    from test_strict_json import assert_strict_files
+
+    assert assert_strict_files(tiny["out"]) >= 6
+    chunk = json.loads((tiny["out"] / "chunks" / "chunk_000000.json").read_text())
+    assert chunk["records"][0]["diverged_at_s"] is None
+    df = table(tiny["out"])
+    assert df["diverged_at_s"].dtype == float and df["diverged_at_s"].isna().all()

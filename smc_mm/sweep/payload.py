@@ -19,11 +19,11 @@ with tolerance :math:`m_{hi} - m_{lo}`.
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 import numpy as np
 
+from .. import strict_json
 from ..atomic import write_text_atomic
 from ..batch import BatchCase, simulate_batch
 from ..errors import ConfigError
@@ -203,6 +203,6 @@ def run_payload(scenario: Scenario, out: Path, stream=None) -> dict:
         ]
     )
     with folder as tmp:
-        write_text_atomic(tmp / "payload.json", json.dumps(doc, indent=2, allow_nan=True) + "\n")
+        write_text_atomic(tmp / "payload.json", strict_json.dumps(doc, indent=2) + "\n")
         table.to_csv(tmp / "payload.csv", index=False, float_format="%.17g")
     return doc

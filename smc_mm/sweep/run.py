@@ -18,6 +18,7 @@ import sys
 import time
 from pathlib import Path
 
+from .. import strict_json
 from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..output_dir import OutputFolder
@@ -207,7 +208,7 @@ def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, f
                 "chunks_resumed": len(sizes) - len(missing),
                 "cases_per_s": todo / run_s if run_s > 0 and todo else None,
             }
-            write_text_atomic(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
+            write_text_atomic(tmp / "summary.json", strict_json.dumps(summary, indent=2) + "\n")
         store.remove()
     finally:
         executor.close()

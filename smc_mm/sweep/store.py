@@ -37,6 +37,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+from .. import strict_json
 from ..atomic import write_text_atomic
 from ..errors import ConfigError, ResultFileError
 from ..scenario import Scenario
@@ -231,7 +232,7 @@ class SweepStore:
                         shutil.copyfile(src, self.chunk_path(c))
                 mine = adopt
         self.marker = seal(mine)
-        write_text_atomic(self.work / MARKER, json.dumps(self.marker, indent=2) + "\n")
+        write_text_atomic(self.work / MARKER, strict_json.dumps(self.marker, indent=2) + "\n")
 
     def close(self) -> None:
         """Release the lock."""
@@ -243,13 +244,13 @@ class SweepStore:
 
     def write_chunk(self, chunk: int, records: list[dict]) -> None:
         """Write one chunk's records atomically, then its SHA-256 into the marker."""
-        data = (json.dumps({"chunk": chunk, "records": records}, allow_nan=True) + "\n").encode()
+        data = (strict_json.dumps({"chunk": chunk, "records": records}) + "\n").encode()
         write_text_atomic(self.chunk_path(chunk), data.decode("utf-8"))
         assert self.marker is not None
         sums = list(self.marker["sums"])
         sums[chunk] = hashlib.sha256(data).hexdigest()
         self.marker = seal(self.marker | {"sums": sums})
-        write_text_atomic(self.work / MARKER, json.dumps(self.marker, indent=2) + "\n")
+        write_text_atomic(self.work / MARKER, strict_json.dumps(self.marker, indent=2) + "\n")
 
     def problem(self, chunk: int, cases, rules: RecordRules) -> str | None:
         """Why chunk ``chunk``'s file cannot be trusted (None when it can; "missing")."""
@@ -260,7 +261,7 @@ class SweepStore:
         except OSError as exc:
             return f"unreadable ({exc.strerror})"
         try:
-            doc = json.loads(data)
+            doc = strict_json.decode_numbers(json.loads(data))  # null -> NaN, "inf" -> inf
         except ValueError:
             return "not JSON"
         why = chunk_problem(doc, chunk, cases, rules)
@@ -309,7 +310,8 @@ class SweepStore:
                 raise ResultFileError(
                     f"chunk {c} of {self.work} ({why}); run the same command again to re-run it"
                 )
-            out += json.loads(self.chunk_path(c).read_bytes())["records"]
+            doc = json.loads(self.chunk_path(c).read_bytes())
+            out += strict_json.decode_numbers(doc)["records"]
         return out
 
     def copy_into(self, folder: Path, n_chunks: int) -> None:
