@@ -17,9 +17,8 @@ What is checked:
   integers in [0, nv), no repeats;
 - against the rebuilt robot (:func:`check_against_robot`): nq, nv and the coordinate names,
   every (cos, sin) pair of q (planar yaw, continuous joints) of unit norm, and the end
-  effector (:func:`check_end_effector`): ``ee_pos`` is the forward kinematics of ``q`` and
-  ``ee_ref`` that of the joint reference ``z_ref``, to :data:`EE_TOLERANCE` (a swapped pair
-  is named as swapped).
+  effector (:func:`check_end_effector`): ``ee_pos`` is the forward kinematics of ``q`` to
+  :data:`EE_TOLERANCE` (a swapped ``ee_pos`` / ``ee_ref`` pair is named as swapped).
 
 A new key of ``RobotModel.describe()`` is one line in :data:`ROBOT_KEYS`.  Plain numpy.
 """
@@ -55,9 +54,8 @@ UNIT_TOLERANCE = 1e-6
 EE_TOLERANCE = 1e-6
 """How far [m] a stored end-effector position may be from the forward kinematics it records.
 
-``simulate`` stores ``ee_pos = FK(q)`` exactly and ``ee_ref`` is the path, which the reference's
-inverse kinematics reaches to about 1e-15 m, so 1 um is rounding times 1e9 and still far below
-any error a reader of the file could mistake for tracking.
+``simulate`` stores ``ee_pos = FK(q)`` exactly (recomputing it differs by rounding, ~1e-16 m),
+so 1 um is rounding times 1e9 and still far below an error a reader could mistake for tracking.
 """
 
 _NUMBER = "number"
@@ -356,28 +354,25 @@ def _farthest(a: np.ndarray, b: np.ndarray) -> tuple[int, float]:
 
 
 def check_end_effector(result, robot, path) -> None:
-    """``ee_pos`` against FK(q) and ``ee_ref`` against FK(z_ref), to :data:`EE_TOLERANCE`.
+    """``ee_pos`` against the forward kinematics of ``q``, to :data:`EE_TOLERANCE`.
+
+    ``ee_ref`` is the path as the reference sampled it; it is not recomputed (a reference
+    may come from anywhere), but an ``ee_ref`` that is FK(q) while ``ee_pos`` is not is
+    reported as a swapped pair.
 
     Raises:
-        ResultFileError: names the array, the distance [m], the sample and its time; when
-            the two arrays fit each other's kinematics, says they are swapped.
+        ResultFileError: names the array, the distance [m], the sample and its time.
     """
     fk = robot.frame_positions(result.q)
-    fk_ref = robot.frame_positions(robot.coords.configuration(result.z_ref))
     k, off = _farthest(result.ee_pos, fk)
-    k_ref, off_ref = _farthest(result.ee_ref, fk_ref)
-    if off <= EE_TOLERANCE and off_ref <= EE_TOLERANCE:
+    if off <= EE_TOLERANCE:
         return
-    if _farthest(result.ee_ref, fk)[1] <= EE_TOLERANCE < off:
+    if _farthest(result.ee_ref, fk)[1] <= EE_TOLERANCE:
         raise ResultFileError(
             f"{path}: arrays ee_pos and ee_ref are swapped: ee_ref is the forward kinematics of "
             f"q and ee_pos is {off:.3g} m from it at sample {k} (t = {result.t[k]:g} s)"
         )
-    name, what, k, off = (
-        ("ee_pos", "q", k, off) if off > EE_TOLERANCE else ("ee_ref", "z_ref", k_ref, off_ref)
-    )
     raise ResultFileError(
-        f"{path}: array {name} is not the end effector's forward kinematics of {what}: "
-        f"{off:.3g} m from it at sample {k} (t = {result.t[k]:g} s); tolerance "
-        f"{EE_TOLERANCE:g} m"
+        f"{path}: array ee_pos is not the end effector's forward kinematics of q: {off:.3g} m "
+        f"from it at sample {k} (t = {result.t[k]:g} s); tolerance {EE_TOLERANCE:g} m"
     )

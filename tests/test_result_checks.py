@@ -341,15 +341,11 @@ def _shift(name, sample, dx):
             _shift("ee_pos", 30, 1e-3),
             ["ee_pos", "forward kinematics of q: 0.001 m from it at sample 30 (t = 0.03 s)"],
         ),
-        (
-            _shift("ee_ref", 12, -0.25),
-            ["array ee_ref is not the end effector's forward kinematics of z_ref: 0.25 m", "12"],
-        ),
     ],
-    ids=["swapped", "ee_pos+1m", "ee_pos+1mm-at-one-sample", "ee_ref-0.25m"],
+    ids=["swapped", "ee_pos+1m", "ee_pos+1mm-at-one-sample"],
 )
 def test_end_effector_arrays_must_be_the_forward_kinematics(good, tmp_path, mutate, words):
-    """ee_pos must be FK(q) and ee_ref FK(z_ref), to 1 um (EE_TOLERANCE), computed on load."""
+    """ee_pos must be FK(q) to 1 um (EE_TOLERANCE), computed on load; a swap is named."""
     _refused(good, tmp_path, mutate, *words)
 
 
