@@ -142,6 +142,8 @@ def _cmd_run(args) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    for note in scenario.notes():  # defaults the file relies on silently
+        print(f"note: {note}", file=sys.stderr, flush=True)
     _run_and_report(scenario, args, "run")
     print(f"\nwrote {Path(args.out) / 'metrics.json'}")
     return 0

@@ -116,7 +116,7 @@ def test_wheels_at_the_same_place_have_no_track(tmp_path):
 
 def test_unknown_or_misplaced_wheel_joint_is_named():
     """An unknown wheel name lists the joints; a joint on the arm is not on the base body."""
-    with pytest.raises(ConfigError, match="unknown wheel joint 'wheel_x'; joints: root_joint"):
+    with pytest.raises(ConfigError, match="unknown wheel joint 'wheel_x' in .* its movable joints"):
         RobotModel(DD_URDF, DiffDriveBase(left_wheel_joint="wheel_x"))
     with pytest.raises(ConfigError, match="wheel joint 'joint_2' is not attached to the base"):
         RobotModel(DD_URDF, DiffDriveBase(left_wheel_joint="joint_2"))
@@ -184,3 +184,45 @@ def test_initial_velocity_that_slips_is_refused(dd):
     v0[1] = 0.05  # sideways
     with pytest.raises(ConfigError, match="initial velocity v0 does not roll without slip"):
         simulate(dd, SlidingModeController(dd, SmcGains()), ref, None, config, q0, v0)
+
+
+def test_a_robot_without_the_default_wheel_names_is_told_they_are_a_default():
+    """The paper arm URDF as a diff drive: both default names missing, the key, the file.
+
+    The list is the URDF's movable joints (not the model's internal root_joint).
+    """
+    urdf = packaged_urdf("mm2link.urdf")
+    with pytest.raises(ConfigError) as info:
+        RobotModel(urdf, "diff_drive")
+    msg = _one_line(info)
+    assert msg.startswith(
+        f"unknown wheel joints 'wheel_left_joint' and 'wheel_right_joint' in {urdf}; these are "
+        "the default wheel names (TIAGo's), set the robot's own with [robot] wheels = [left, "
+        "right]; its movable joints: joint_1, joint_2"
+    ), msg
+    assert "root_joint" not in msg
+
+
+@pytest.mark.parametrize("joints", [None, ["joint_1", "joint_2"]], ids=["all", "arm-only"])
+def test_a_wheel_typo_lists_the_correct_name_and_suggests_it(joints):
+    """A misspelt wheel: the URDF's joints (the real wheel too, even when not controlled)."""
+    base = DiffDriveBase(right_wheel_joint="wheel_rigth_joint")
+    with pytest.raises(ConfigError) as info:
+        RobotModel(DD_URDF, base, joints=joints)
+    msg = _one_line(info)
+    assert "unknown wheel joint 'wheel_rigth_joint' in " in msg
+    assert "(given by [robot] wheels)" in msg
+    assert "wheel_right_joint, " in msg or msg.endswith("wheel_right_joint")
+    assert "did you mean 'wheel_rigth_joint' -> 'wheel_right_joint'?" in msg
+
+
+def test_a_wheel_without_a_cylinder_names_the_wheel_radius_key(tmp_path):
+    """No cylinder on the wheel link (a joint that is no wheel): the key to set is wheel_radius."""
+    path = _variant(
+        tmp_path, ('<cylinder radius="0.1" length="0.04"/>', '<box size="0.1 0.1 0.1"/>')
+    )
+    with pytest.raises(ConfigError) as info:
+        RobotModel(path, "diff_drive")
+    msg = _one_line(info)
+    assert "no wheel radius: the link of 'wheel_right_joint' has no cylinder" in msg
+    assert "give [robot] wheel_radius [m]" in msg and "give radius" not in msg

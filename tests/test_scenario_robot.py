@@ -137,3 +137,63 @@ def test_bad_joint_names_surface_when_the_robot_is_built(paper):
     sc = scenario_from_dict(_with_robot(paper, {"joints": ["joint_1", "elbow"]}))
     with pytest.raises(ConfigError, match="unknown joint 'elbow'; movable joints: joint_1"):
         prepare(sc)
+
+
+@pytest.mark.parametrize(
+    ("robot", "message"),
+    [
+        (
+            {"name": "ur5", "urdf": "package://smc_mm/urdf/mm2link.urdf"},
+            r"^s\.toml: robot\.ee_frame 'tool0' comes from the 'ur5' preset \(robot\.name\) but "
+            r".*mm2link\.urdf has no such frame; set \[robot\] ee_frame to one of its frames: "
+            r".*\bee\b",
+        ),
+        (
+            {"name": "ur5", "urdf": "package://smc_mm/urdf/mm2link.urdf", "ee_frame": "ee"},
+            r"^s\.toml: robot\.joints: unknown joint 'shoulder_pan_joint'; movable joints: "
+            r"joint_1, joint_2 \(robot\.joints comes from the 'ur5' preset; set \[robot\] joints",
+        ),
+    ],
+    ids=["ee_frame", "joints"],
+)
+def test_a_preset_value_that_does_not_fit_the_urdf_says_it_comes_from_the_preset(
+    paper, robot, message
+):
+    """A preset's frame or joints on another URDF: the message names the preset and the key."""
+    from smc_mm.errors import FrameError
+
+    sc = scenario_from_dict(_with_robot(paper, robot), source="s.toml")
+    with pytest.raises((FrameError, ConfigError), match=message) as info:
+        sc.robot_spec().model()
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("key", ["joints"])
+def test_an_empty_joint_list_names_the_key_and_the_file(paper, key):
+    """joints = [] is refused on reading, naming robot.joints and the scenario file."""
+    with pytest.raises(ConfigError, match=r"^s\.toml: robot\.joints is empty; list at least"):
+        scenario_from_dict(_with_robot(paper, {key: []}), source="s.toml")
+
+
+def test_default_wheels_give_one_note(paper):
+    """A diff-drive base without [robot] wheels: one note naming both default wheels."""
+    robot = {"urdf": "package://smc_mm/urdf/mm2link_diffdrive.urdf", "base": "diff_drive"}
+    (note,) = scenario_from_dict(_with_robot(paper, robot), source="s.toml").notes()
+    assert note == (
+        "s.toml: [robot] wheels not given: the default wheel joints wheel_left_joint, "
+        "wheel_right_joint (TIAGo's) drive the base and are controlled besides robot.joints"
+    )
+    given = {**robot, "wheels": ["wheel_left_joint", "wheel_right_joint"]}
+    assert scenario_from_dict(_with_robot(paper, given)).notes() == []
+    assert scenario_from_dict(paper).notes() == []
+
+
+def test_the_cli_prints_the_wheel_note(paper, cli, write_scenario, tmp_path):
+    """`smc-mm run` prints the note as one `note:` line before it runs (here: until it fails)."""
+    robot = {"urdf": "package://smc_mm/urdf/mm2link_diffdrive.urdf", "base": "diff_drive"}
+    data = _with_robot(paper, robot, actuators={"nope": {"kind": "unlimited"}})
+    proc = cli("run", write_scenario(data), "--out", tmp_path / "out")
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 2, proc.stderr
+    assert lines[0].startswith("note: ") and "[robot] wheels not given" in lines[0]
+    assert lines[1].startswith("error: ")

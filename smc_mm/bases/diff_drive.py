@@ -84,6 +84,57 @@ def _joint_axis(model, jid: int) -> np.ndarray:
     return axis / np.linalg.norm(axis)
 
 
+DEFAULT_WHEELS = ("wheel_left_joint", "wheel_right_joint")
+"""(left, right) wheel joint names when none are given: TIAGo's (and the paper robot's)."""
+
+
+def _urdf_movable_joints(urdf_path: Path | None) -> list[str] | None:
+    """Names of the URDF's non-fixed joints, in file order (None when it cannot be read)."""
+    if urdf_path is None:
+        return None
+    try:
+        root = ET.parse(str(urdf_path)).getroot()
+    except (OSError, ET.ParseError):
+        return None
+    return [j.get("name") for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
+
+
+def _check_wheel_names(model, names, urdf_path: Path | None, defaults: bool) -> None:
+    """ConfigError naming every wheel joint the model lacks, the URDF and its joints.
+
+    The list is the URDF's own movable joints (not the model's, which holds only the
+    controlled ones and the internal ``root_joint``), with the closest name to each typo.
+    """
+    import difflib
+
+    missing = [n for n in names if not model.existJointName(n)]
+    if not missing:
+        return
+    joints = _urdf_movable_joints(urdf_path)
+    if joints is None:
+        joints = [n for n in model.names[1:] if n != "root_joint"]
+    where = f" in {urdf_path}" if urdf_path is not None else ""
+    quoted = " and ".join(repr(n) for n in missing)
+    if defaults:
+        origin = (
+            "; these are the default wheel names (TIAGo's), set the robot's own with "
+            "[robot] wheels = [left, right]"
+        )
+    else:
+        origin = " (given by [robot] wheels)"
+    hints = [
+        f"{n!r} -> {close[0]!r}"
+        for n in missing
+        if (close := difflib.get_close_matches(n, joints, n=1)) and close[0] != n
+    ]
+    hint = f"; did you mean {', '.join(hints)}?" if hints else ""
+    plural = "s" if len(missing) > 1 else ""
+    raise ConfigError(
+        f"unknown wheel joint{plural} {quoted}{where}{origin}; its movable joints: "
+        f"{', '.join(joints) or 'none'}{hint}"
+    )
+
+
 def _urdf_wheel_radius(urdf_path: Path, joint: str) -> float | None:
     """Radius [m] of the first cylinder (collision, then visual) on the wheel joint's child link."""
     try:
@@ -128,13 +179,8 @@ class DiffDriveProjection:
     """
 
     def __init__(self, model, right: str, left: str, radius, half_track, law: KanayamaLaw):
-        jids = []
-        for name in (right, left):
-            if not model.existJointName(name):
-                raise ConfigError(
-                    f"unknown wheel joint {name!r}; joints: {', '.join(model.names[1:])}"
-                )
-            jids.append(model.getJointId(name))
+        _check_wheel_names(model, (left, right), None, (left, right) == DEFAULT_WHEELS)
+        jids = [model.getJointId(name) for name in (right, left)]
         if jids[0] == jids[1]:
             raise ConfigError(f"the two wheel joints are the same joint {right!r}")
         root = model.getJointId("root_joint") if model.existJointName("root_joint") else 0
@@ -292,8 +338,8 @@ class DiffDriveBase(Base):
 
     def __init__(
         self,
-        left_wheel_joint: str = "wheel_left_joint",
-        right_wheel_joint: str = "wheel_right_joint",
+        left_wheel_joint: str = DEFAULT_WHEELS[0],
+        right_wheel_joint: str = DEFAULT_WHEELS[1],
         radius: float | None = None,
         half_track: float | None = None,
         tracking: KanayamaLaw | None = None,
@@ -325,12 +371,9 @@ class DiffDriveBase(Base):
             ConfigError: see the class docs; also a radius neither given nor readable.
         """
         radius = self.radius
+        pair = (self.left_wheel_joint, self.right_wheel_joint)
+        _check_wheel_names(model, pair, urdf_path, pair == DEFAULT_WHEELS)
         if radius is None:
-            for name in self.wheel_joints:
-                if not model.existJointName(name):
-                    raise ConfigError(
-                        f"unknown wheel joint {name!r}; joints: {', '.join(model.names[1:])}"
-                    )
             found = [
                 _urdf_wheel_radius(Path(urdf_path), n) if urdf_path else None
                 for n in self.wheel_joints
@@ -338,13 +381,14 @@ class DiffDriveBase(Base):
             if found[0] is None:
                 raise ConfigError(
                     f"no wheel radius: the link of {self.right_wheel_joint!r} has no cylinder in "
-                    "the URDF; give radius [m]"
+                    "the URDF (is it a wheel?); give [robot] wheel_radius [m] "
+                    "(DiffDriveBase(radius=...) in code)"
                 )
             radius = found[0]
             if not radius > 0:
                 raise ConfigError(
                     f"wheel radius of {self.right_wheel_joint!r} read from the URDF is "
-                    f"{radius!r} m; it must be > 0 (or give radius)"
+                    f"{radius!r} m; it must be > 0 (or give [robot] wheel_radius [m])"
                 )
         return DiffDriveProjection(
             model,

@@ -104,6 +104,23 @@ class Scenario:
             base_options=dict(self.base_options),
         )
 
+    def notes(self) -> list[str]:
+        """Defaults this scenario relies on without saying so (for ``note:`` lines).
+
+        A diff-drive base without ``[robot] wheels`` drives the default wheel joints
+        (TIAGo's names), which are controlled besides ``robot.joints``.
+        """
+        rob = self.raw.get("robot") if isinstance(self.raw, Mapping) else None
+        rob = rob if isinstance(rob, Mapping) else {}
+        if self.base != "diff_drive" or "wheels" in rob:
+            return []
+        left = self.base_options.get("left_wheel_joint", "wheel_left_joint")
+        right = self.base_options.get("right_wheel_joint", "wheel_right_joint")
+        return [
+            f"{self.source}: [robot] wheels not given: the default wheel joints {left}, "
+            f"{right} (TIAGo's) drive the base and are controlled besides robot.joints"
+        ]
+
     def case_list(self) -> tuple[CaseSpec, ...]:
         """The scenario's ``[[cases]]``, or its single controller as one case."""
         if self.cases:

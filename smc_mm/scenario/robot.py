@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..bases import base_from_kind
-from ..errors import ConfigError
+from ..errors import ConfigError, FrameError
 from ..resources import resolve_packaged
 from ..robot import ModelVariant, Mount, RobotModel
 from ..robot.presets import preset
@@ -57,6 +57,8 @@ class RobotSpec:
         srdf: SRDF file, or ``None``.
         mount: The base body for a fixed-base arm, or ``None``.
         base_options: Options of the base kind (``diff_drive``: wheels, radius, track, ...).
+        source: The scenario file (for messages).
+        from_preset: The keys whose values came from the preset ``name``, not the file.
     """
 
     urdf: Path
@@ -70,9 +72,36 @@ class RobotSpec:
     srdf: Path | None = None
     mount: Mount | None = None
     base_options: Mapping[str, Any] = field(default_factory=dict, hash=False)
+    source: str = field(default="", compare=False)
+    from_preset: tuple[str, ...] = field(default=(), compare=False)
 
     def model(self, variant: ModelVariant | None = None) -> RobotModel:
-        """Build the robot (with a plant or nominal mass variant)."""
+        """Build the robot (with a plant or nominal mass variant).
+
+        Raises:
+            FrameError, ConfigError: an end-effector frame or a joint the URDF lacks; when it
+                came from the preset, the message says so and names the ``[robot]`` key.
+            ConfigError, UrdfError: see :class:`RobotModel`.
+        """
+        try:
+            return self._build(variant)
+        except FrameError as exc:
+            if "ee_frame" not in self.from_preset or repr(self.ee_frame) not in str(exc):
+                raise
+            raise FrameError(
+                f"{self.source}: robot.ee_frame {self.ee_frame!r} comes from the {self.name!r} "
+                f"preset (robot.name) but {self.urdf} has no such frame; set [robot] ee_frame to "
+                f"one of its frames: {str(exc).split('frames: ', 1)[-1]}"
+            ) from None
+        except ConfigError as exc:
+            if "joints" not in self.from_preset or not str(exc).startswith("joints: "):
+                raise
+            raise ConfigError(
+                f"{self.source}: robot.{exc} (robot.joints comes from the {self.name!r} preset; "
+                f"set [robot] joints for {self.urdf})"
+            ) from None
+
+    def _build(self, variant: ModelVariant | None) -> RobotModel:
         return RobotModel(
             self.urdf,
             base_from_kind(self.base, dict(self.base_options) or None),
@@ -95,6 +124,11 @@ def _names(rob: Table, key: str, n: int | None = None):
     if not all(isinstance(x, str) for x in value) or (n is not None and len(value) != n):
         want = f"a list of {n} names" if n else "a list of joint names"
         raise ConfigError(f"{rob.source}: {rob.key(key)} must be {want}, got {value!r}")
+    if not value:
+        raise ConfigError(
+            f"{rob.source}: {rob.key(key)} is empty; list at least one joint to control, or "
+            "remove the key to control every movable joint"
+        )
     return tuple(value)
 
 
@@ -165,6 +199,7 @@ def read_robot_spec(rob: Table, base_dir: Path | None) -> RobotSpec:
     srdf = rob.get("srdf", str, None)
     srdf_path = resolve_packaged(srdf, base_dir) if srdf is not None else kw.get("srdf")
     mount = _mount(rob, kw.get("mount"), base, explicit_base)
+    from_preset = tuple(k for k in ("urdf", "ee_frame", "joints") if kw and k not in rob.data)
     rob.finish()
     return RobotSpec(
         urdf=path if path is not None else resolve_packaged(_PAPER_URDF, base_dir),
@@ -177,6 +212,8 @@ def read_robot_spec(rob: Table, base_dir: Path | None) -> RobotSpec:
         posture=posture if posture is not None else kw.get("posture"),
         srdf=srdf_path,
         mount=mount,
+        source=rob.source,
+        from_preset=from_preset,
     )
 
 

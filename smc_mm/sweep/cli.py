@@ -66,6 +66,8 @@ def _cmd_sweep(args) -> int:
     if str(args.out) in ("", "."):
         raise ConfigError(f"--out must name a folder, got {str(args.out)!r}")
     scenario = load_scenario(args.scenario)
+    for note in [] if args.quiet else scenario.notes():
+        print(f"note: {note}", file=sys.stderr, flush=True)
     keep = None
     if args.keep is not None:
         keep = [k.strip() for k in args.keep.split(",") if k.strip()]
@@ -113,6 +115,8 @@ def _cmd_payload(args) -> int:
     from .payload import run_payload
 
     scenario = load_scenario(args.scenario)
+    for note in [] if args.quiet else scenario.notes():
+        print(f"note: {note}", file=sys.stderr, flush=True)
     doc = run_payload(scenario, args.out, stream=None if args.quiet else sys.stderr)
     for row in doc["cases"]:
         lo, hi = row["mass_lo_kg"], row["mass_hi_kg"]
