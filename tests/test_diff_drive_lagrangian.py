@@ -168,3 +168,34 @@ def test_world_frame_sdot_is_accounted_for(robot):
     acc = pin.getFrameClassicalAcceleration(robot.model, data, fid, pin.LOCAL_WORLD_ALIGNED)
     V, W = G_V @ nu[perm], G_W @ nu[perm]
     assert np.allclose(acc.linear[:2], V * W * _n(0.7), atol=1e-12)
+
+
+def test_controller_torque_is_the_hand_derived_reduced_model(robot):
+    """RollingFeedback's tau on (wheels, arm) is P(q) u + C(q, nu) of the hand derivation.
+
+    The controller's inverse dynamics tau = S^T RNEA(q, v, S u) must realise the reduced model
+    exactly (Q = S^T B = I), every term included: a wheel's spin inertia Jw u_w, the base and
+    wheel masses moved by the wheels, the arm's coupling; the root entries are 0.
+    """
+    from smc_mm.controllers.rolling import RollingFeedback
+
+    perm = _perm(robot)
+    fb = RollingFeedback(robot, robot.model, robot.model.createData())
+    rng = np.random.default_rng(4)
+    worst = 0.0
+    for z, nu_t in list(_states(robot, seed=5))[:40]:
+        q = robot.coords.configuration(z)
+        nu = np.empty(4)
+        nu[perm] = nu_t
+        v = robot.rolling.velocity(nu)
+        u_t = rng.normal(0.0, 4.0, 4)  # desired reduced accelerations (wr, wl, th1dd, th2dd)
+        u = np.zeros(robot.nv)
+        u[3:][perm] = u_t
+        tau = fb.inverse_dynamics(q, v, u)
+        P, C = reduced_model(
+            z[2], z[robot.joint_v_index("joint_1")], z[robot.joint_v_index("joint_2")], nu_t
+        )
+        expected = P @ u_t + C
+        assert np.array_equal(tau[:3], np.zeros(3))
+        worst = max(worst, np.abs(tau[3:][perm] - expected).max() / (1.0 + np.abs(expected).max()))
+    assert worst < 1e-12
