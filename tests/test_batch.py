@@ -374,3 +374,41 @@ def test_diff_drive_cases_run_batched_as_their_single_runs():
     for case, res in zip(cases[:2], batch):
         assert_same_run(res, single(robot, ref, limits, config, case), atol=1e-9)
     assert_same_statistics(batch[2], single(robot, ref, limits, config, cases[2]), "(100, 100)")
+
+
+@pytest.mark.parametrize("check", ["max_speed", "velocity_limit_factor"])
+def test_a_runaway_in_the_last_steps_is_caught_at_the_final_check(paper, check):
+    """Divergence first visible after the last multiple-of-16 check: both engines stop at it.
+
+    The runs check every 16 steps and at the end; here the 0.2 s run (201 samples, the last
+    at 200 = 12 x 16 + 8) exceeds the limit only after sample 192, so only the final check
+    sees it.  The limit is set between the largest checked speed and the final one of the
+    unchecked run; the batch must raise simulate's very error (same time, same words).
+    """
+    robot, _, limits = paper
+    free = SimulationConfig(duration=0.2, max_speed=math.inf, velocity_limit_factor=math.inf)
+    ref = joint_reference(robot, free.time_grid(), LINE, CIRCLE)
+    case = BatchCase(
+        "smc", SmcGains(50.0, 10.0), disturbance=Disturbance(constant={"joint_2": 40.0})
+    )
+    run = single(robot, ref, limits, free, case)
+    n = len(run.t)
+    assert (n - 1) % 16 != 0
+    j2 = robot.coordinate_names.index("joint_2")
+    speed = np.linalg.norm(run.v, axis=1) if check == "max_speed" else np.abs(run.v[:, j2])
+    checked, final = speed[: n - 1 : 16].max(), speed[-1]
+    assert final > 1.05 * checked  # only the final check can see the runaway
+    bound = 0.5 * (checked + final)
+    if check == "max_speed":
+        config = dataclasses.replace(free, max_speed=bound)
+        words = f"exceeds max_speed = {bound:g}"
+    else:
+        config = dataclasses.replace(free, velocity_limit_factor=bound / 2.6875)
+        words = "joint_2 speed"
+    with pytest.raises(SimulationDivergedError) as truth:
+        single(robot, ref, limits, config, case)
+    (res,) = simulate_batch(robot, ref, limits, config, [case])
+    assert isinstance(res, SimulationDivergedError), "the batch missed the final check"
+    assert str(res) == str(truth.value) and words in str(res)
+    first = int(np.argmax(speed >= bound))
+    assert 192 < first and f"t = {run.t[first]:.4f} s" in str(res)
