@@ -196,3 +196,19 @@ def test_mount_refuses_unknown_keys_and_two_root_links(one_link, tmp_path):
     two.write_text('<robot name="two"><link name="a"/><link name="b"/></robot>')
     with pytest.raises(UrdfError, match=r"it has 2 root links \['a', 'b'\]"):
         RobotModel(two, ee_frame="a", mount=Mount())
+
+
+def test_mounted_box_inertia_is_the_solid_box_formula(one_link):
+    """The base body's inertia about its COM is m/12 diag(ly^2 + lz^2, lx^2 + lz^2, lx^2 + ly^2).
+
+    Three different sides, so a swapped or repeated side changes the tensor; read from the
+    composed Pinocchio model (the arm's root link has no inertial, so the root body is the box).
+    """
+    m, (lx, ly, lz) = 12.0, (0.6, 0.4, 0.2)
+    robot = RobotModel(one_link, ee_frame="tip", mount=Mount(mass=m, size=(lx, ly, lz)))
+    body = robot.model.inertias[robot.model.getJointId("root_joint")]
+    expected = m / 12.0 * np.diag([ly**2 + lz**2, lx**2 + lz**2, lx**2 + ly**2])
+    assert body.mass == pytest.approx(m, rel=1e-15)
+    np.testing.assert_allclose(body.lever, [0.0, 0.0, lz / 2], atol=1e-15)
+    np.testing.assert_allclose(body.inertia, expected, rtol=1e-12, atol=1e-15)
+    assert len({round(x, 12) for x in np.diag(expected)}) == 3
