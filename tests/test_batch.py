@@ -318,7 +318,7 @@ def test_collect_receives_each_outcome_in_order(paper):
 @pytest.mark.parametrize(
     ("kwargs", "fragment"),
     [
-        ({"law": "pid"}, "unknown control law 'pid'; valid: computed_torque, smc"),
+        ({"law": "pid"}, r"unknown control law 'pid'; valid: (\w+, )*computed_torque, (\w+, )*smc"),
         ({"law": "smc", "gains": PDGains()}, "law 'smc' needs SmcGains, got PDGains"),
         ({"plant": 2.0}, "plant must be a ModelVariant"),
         ({"z_offset": [0.0, float("nan")]}, "z_offset must be a list of finite numbers"),
