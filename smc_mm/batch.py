@@ -212,7 +212,7 @@ def simulate_batch(
     runaway = Runaway(robot, config)
     described = {v: describe_plant(m, actuators) for v, m in plants.items()}
     for i, c in enumerate(cases):
-        Q, V, TAU = res.Q[i].copy(), res.V[i].copy(), res.TAU[i].copy()  # no view pins the batch
+        Q, V, TAU, S = res.lane(i)  # fresh arrays: no view pins the batch
         outcome: Any
         if i in res.stopped:
             k = res.stopped[i]
@@ -234,7 +234,7 @@ def simulate_batch(
                 Q,
                 V,
                 TAU,
-                res.S[i].copy(),
+                S,
                 {k: x.copy() for k, x in res.X[i].items()},
                 meta,
                 copy.deepcopy(described[c.plant]),  # no dict shared between results

@@ -60,7 +60,8 @@ class SimulationResult:
         tau_cmd: Commanded generalized forces [N or N m], (N, nv), held over [t_k, t_k+1).
         tau_applied: Forces the actuators delivered at t_k after their limits, (N, nv).
         tau_limit: Actuator envelope at t_k, (N, nv) (``inf`` where unlimited).
-        s: Sliding variables, (N, nv) (NaN for controllers that have none).
+        s: Sliding variables as the law computed them at each step (from the measured state;
+            a diff drive's wheel-rate surfaces too), (N, nv) (NaN where the law has none).
         ee_pos: End-effector world position [m], (N, 3).
         ee_ref: End-effector reference position [m], (N, 3).
         base_pose: Base world pose (x [m], y [m], yaw [rad]), (N, 3) (zeros for a fixed base).

@@ -212,16 +212,16 @@ def simulate(
     wall_start = time.perf_counter()
     out = run(plant, [lane], reference, actuators, config, {key: plant}, nominals)
     runaway = Runaway(plant, config)
+    Q, V, TAU, S = out.lane(0)
     if 0 in out.stopped:
         k = out.stopped[0]
-        runaway.raise_at(t[: k + 1], out.Q[0, : k + 1], out.V[0, : k + 1])
-    Q, V, TAU = out.Q[0], out.V[0], out.TAU[0]
+        runaway.raise_at(t[: k + 1], Q[: k + 1], V[: k + 1])
     error = torque_error(t, TAU)
     if error is not None:
         raise error
     meta = run_metadata(disturbance, noise, metadata)
     result = assemble(
-        plant, controller.describe(), reference, actuators, config, t, Q, V, TAU, out.S[0],
+        plant, controller.describe(), reference, actuators, config, t, Q, V, TAU, S,
         out.X[0], meta,
     )  # fmt: skip
     result.metadata["timing"] = {

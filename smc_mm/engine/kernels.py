@@ -168,7 +168,7 @@ def clip(k, T, V, W, lim, IN, inp, Th, Sh):
 
     :math:`\bar\tau_i = \max(0, K_{i1} - K_{i2}|v_i|)`, :math:`\tau_{a,i} = \min(\max(\tau_i,
     -\bar\tau_i), \bar\tau_i)` on actuated coordinates (0 on an unactuated root), plus the
-    lane's disturbance sample.  ``Th[case, k]`` and ``Sh[case, k]`` record the command and the
+    lane's disturbance sample.  ``Th[k, case]`` and ``Sh[k, case]`` record the command and the
     sliding variables.
     """
     N, nv = V.shape
@@ -177,8 +177,8 @@ def clip(k, T, V, W, lim, IN, inp, Th, Sh):
         r = inp[n, 2]
         for i in range(nv):
             t = T[n, i]
-            Th[c, k, i] = t
-            Sh[c, k, i] = W[S, n, i]
+            Th[k, c, i] = t
+            Sh[k, c, i] = W[S, n, i]
             if lim[2, i] == 0.0:
                 t = 0.0
             else:
@@ -191,16 +191,19 @@ def clip(k, T, V, W, lim, IN, inp, Th, Sh):
 
 @njit
 def _record_row(k, n, Q, V, cfg, lim, inp, Qh, Vh, check):
-    """Store lane n's state as sample k; with ``check`` flag a runaway (1) in inp[n, 4]."""
+    """Store lane n's state as sample k; with ``check`` flag a runaway (1) in inp[n, 4].
+
+    The histories are time-major, so one step's writes from every lane are adjacent.
+    """
     c = inp[n, 3]
     nv = V.shape[1]
     for i in range(Q.shape[1]):
-        Qh[c, k, i] = Q[n, i]
+        Qh[k, c, i] = Q[n, i]
     vv = 0.0
     bad = False
     for i in range(nv):
         x = V[n, i]
-        Vh[c, k, i] = x
+        Vh[k, c, i] = x
         vv += x * x
         if not abs(x) < lim[3, i]:
             bad = True
@@ -232,7 +235,7 @@ def advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh):
     """
     N, nv = V.shape
     h = cfg[0]
-    last = Qh.shape[1] - 1
+    last = Qh.shape[0] - 1
     check = (k + 1) % 16 == 0 or k + 1 == last
     d = np.empty(nv)
     qn = np.empty(Q.shape[1])
@@ -330,6 +333,6 @@ def advance_measure(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh, Qm, W, IN, R):
     Returns the runaway count of sample k + 1.
     """
     bad = advance(k, Q, V, Acc, cfg, lay, lim, inp, Qh, Vh)
-    if k + 1 < Qh.shape[1]:
+    if k + 1 < Qh.shape[0]:
         measure(k + 1, Q, V, Qm, W, IN, inp, R, lay)
     return bad

@@ -63,12 +63,12 @@ class Lane:
 
 @dataclass
 class EngineRun:
-    """What the engine recorded, per lane (case-major histories).
+    """What the engine recorded (time-major histories: a step's writes are adjacent in memory).
 
     Attributes:
-        Q, V: States (N, n, nq), (N, n, nv).
-        TAU: Commanded forces (N, n, nv).
-        S: Sliding variables (N, n, nv) (NaN where the law has none).
+        Q, V: States (n, N, nq), (n, N, nv).
+        TAU: Commanded forces (n, N, nv).
+        S: Sliding variables (n, N, nv) (NaN where the law has none).
         X: Per lane, the controller state history by name: {name: (n, nv)}.
         stopped: Lane -> the sample at which it was found running away.
         loop_s: Wall time of the loop [s].
@@ -81,6 +81,10 @@ class EngineRun:
     X: list = field(default_factory=list)
     stopped: dict = field(default_factory=dict)
     loop_s: float = 0.0
+
+    def lane(self, i: int) -> tuple:
+        """Lane i's (Q, V, TAU, S) histories as fresh contiguous arrays."""
+        return tuple(np.ascontiguousarray(x[:, i]) for x in (self.Q, self.V, self.TAU, self.S))
 
 
 class _LawGroup:
@@ -129,8 +133,8 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
     lim[3] = np.where(np.isnan(cap), np.inf, cap)
     cfg = np.array([config.dt, config.max_speed**2])
     out = EngineRun(
-        Q=np.empty((N, n, nq)), V=np.empty((N, n, nv)), TAU=np.empty((N, n, nv)),
-        S=np.empty((N, n, nv)), X=[{} for _ in lanes],
+        Q=np.empty((n, N, nq)), V=np.empty((n, N, nv)), TAU=np.empty((n, N, nv)),
+        S=np.empty((n, N, nv)), X=[{} for _ in lanes],
     )  # fmt: skip
     cols = (robot.actuated_v_index if rolling else np.arange(nv)).astype(np.int64)
     feedback = {}
@@ -262,11 +266,11 @@ def _substeps(k, T, st, IN, lim, lay, config, out) -> None:
 
 
 def _streamlined(st) -> bool:
-    """True when :func:`_fast` can step these lanes: one stateless law, no rolling base."""
+    """True when :func:`_fast` can step these lanes: one law, no rolling base."""
     if len(st["laws"]) != 1 or st["fb"]:
         return False
     g = st["laws"][0][1]
-    return g.law is not None and g.Xh is None and isinstance(g.rows, slice)
+    return g.law is not None and isinstance(g.rows, slice)
 
 
 def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
@@ -299,8 +303,11 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
         Acc = dp.ddq.reshape(1, -1)
     else:
         T, Acc = W[kn.TAU], ACC
+    Xh, gids = g.Xh, g.gids
     measure(k, Q, V, Qm, W, IN, inp, R, lay)
     while True:
+        if Xh is not None:  # the controller state at t_k
+            Xh[gids, k] = X
         if control is not None:
             control(W, P, X, h, cols, Qm, lay)
         else:
