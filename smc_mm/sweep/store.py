@@ -42,6 +42,7 @@ from ..atomic import write_text_atomic
 from ..errors import ConfigError, ResultFileError
 from ..scenario import Scenario
 from ..scenario.table import jsonable
+from ..signals import signals_deferred
 from .lock import OwnerLock
 from .verify import RecordRules, chunk_problem
 
@@ -245,12 +246,14 @@ class SweepStore:
     def write_chunk(self, chunk: int, records: list[dict]) -> None:
         """Write one chunk's records atomically, then its SHA-256 into the marker."""
         data = (strict_json.dumps({"chunk": chunk, "records": records}) + "\n").encode()
-        write_text_atomic(self.chunk_path(chunk), data.decode("utf-8"))
         assert self.marker is not None
         sums = list(self.marker["sums"])
         sums[chunk] = hashlib.sha256(data).hexdigest()
-        self.marker = seal(self.marker | {"sums": sums})
-        write_text_atomic(self.work / MARKER, strict_json.dumps(self.marker, indent=2) + "\n")
+        marker = seal(self.marker | {"sums": sums})
+        with signals_deferred():  # a SIGINT does not part a chunk from its checksum
+            write_text_atomic(self.chunk_path(chunk), data.decode("utf-8"))
+            write_text_atomic(self.work / MARKER, strict_json.dumps(marker, indent=2) + "\n")
+            self.marker = marker
 
     def problem(self, chunk: int, cases, rules: RecordRules) -> str | None:
         """Why chunk ``chunk``'s file cannot be trusted (None when it can; "missing")."""
