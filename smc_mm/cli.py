@@ -25,7 +25,7 @@ from pathlib import Path
 
 from .errors import SmcMmError
 
-__all__ = ["main"]
+__all__ = ["main", "report", "run"]
 
 
 def _add_output_options(p: argparse.ArgumentParser) -> None:
@@ -149,18 +149,29 @@ def _cmd_run(args) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``smc-mm``; returns the exit code."""
+def run(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` and run its command; returns its exit code, raises what stops it.
+
+    SIGINT, SIGTERM and SIGHUP raise :class:`~smc_mm.signals.Interrupted` inside the command.
+    The console script (:mod:`smc_mm_entry`) calls this and reports what it raises itself, with
+    handlers that cover the imports before and the exit after; :func:`main` reports with
+    :func:`report`.
+    """
     from .signals import signals_as_exceptions
 
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
     args = parser.parse_args(argv)
+    with signals_as_exceptions():
+        return int(args.func(args) or 0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``smc-mm`` inside a program; returns the exit code (errors reported as one line)."""
     try:
-        with signals_as_exceptions():
-            return int(args.func(args) or 0)
+        return run(argv)
     except BaseException as exc:
-        code = _report(exc)
+        code = report(exc)
         if code is None:
             raise
         return code
@@ -181,17 +192,20 @@ def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
     return None
 
 
-def _report(exc: BaseException) -> int | None:
-    """Print the one error line of ``exc`` and return the exit code; ``None`` for a bug."""
-    from .signals import Interrupted
+def report(exc: BaseException) -> int | None:
+    """Print the one error line of ``exc`` and return the exit code; ``None`` for a bug.
+
+    An interruption is any ``KeyboardInterrupt``: its ``signum`` attribute (that of
+    :class:`~smc_mm.signals.Interrupted` or of the console script's own) names the signal; a
+    bare one is Ctrl-C, SIGINT.  Exit code ``128 + signum``.
+    """
+    import signal
 
     stop = _interruption(exc)
-    if isinstance(stop, Interrupted):
-        print(f"error: interrupted ({stop.signal_name})", file=sys.stderr)
-        return stop.exit_code
     if stop is not None:
-        print("error: interrupted (SIGINT)", file=sys.stderr)
-        return 130
+        signum = int(getattr(stop, "signum", signal.SIGINT))
+        print(f"error: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
+        return 128 + signum
     if isinstance(exc, SmcMmError):
         msg = " ".join(str(exc).split("\n"))
         print(f"error: {msg}", file=sys.stderr)

@@ -21,7 +21,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["PEAK_FACTOR", "available_memory", "floats_per_sample", "format_bytes", "run_memory"]
+__all__ = [
+    "PEAK_FACTOR",
+    "available_memory",
+    "check_fits",
+    "floats_per_sample",
+    "format_bytes",
+    "run_memory",
+]
 
 PEAK_FACTOR = 3.0
 """Peak bytes of a run per 8-byte float stored (measured 2.1-2.7, with a margin)."""
@@ -80,3 +87,26 @@ def format_bytes(n: float) -> str:
             return f"{n:.0f} {unit}" if unit == "B" else f"{n:.3g} {unit}"
         n /= 1024
     return f"{n:.3g} PB"  # pragma: no cover
+
+
+def check_fits(what: str, need: float, advice: str) -> None:
+    """Refuse before allocating what will not fit in the memory available now.
+
+    Args:
+        what: The key and value that ask for it, for the message
+            (``"sweep.lambda.linspace n = 1000000000"``).
+        need: Estimated bytes.
+        advice: What to change, for the message.
+
+    Raises:
+        ConfigError: ``need`` exceeds :func:`available_memory` (both are in the message).
+    """
+    from .errors import ConfigError
+
+    avail = available_memory()
+    if avail is None or need <= avail:
+        return
+    raise ConfigError(
+        f"{what} would need about {format_bytes(need)} of memory, {format_bytes(avail)} "
+        f"are available; {advice}"
+    )

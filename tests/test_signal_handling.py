@@ -7,7 +7,7 @@ import signal
 
 import pytest
 
-from smc_mm.cli import _report
+from smc_mm.cli import report
 from smc_mm.signals import Interrupted, signals_as_exceptions, signals_deferred
 
 
@@ -56,10 +56,10 @@ def test_an_error_raised_while_a_signal_unwinds_is_an_interruption(capsys):
         except Interrupted:
             raise AttributeError("module 'matplotlib' has no attribute 'get_data_path'")  # noqa: B904
     except AttributeError as exc:
-        assert _report(exc) == 143
+        assert report(exc) == 143
     assert capsys.readouterr().err == "error: interrupted (SIGTERM)\n"
 
 
 def test_a_bug_is_not_reported_as_one_line():
     """An exception that is neither smc_mm's, an OSError nor a signal: left to propagate."""
-    assert _report(RuntimeError("bug")) is None
+    assert report(RuntimeError("bug")) is None

@@ -59,6 +59,23 @@ class PayloadSpec:
             raise ConfigError(
                 f"payload.candidates must be an integer >= 1, got {self.candidates!r}"
             )
+        smallest = self.smallest_tolerance
+        if self.tolerance < smallest:
+            raise ConfigError(
+                f"payload.tolerance = {self.tolerance!r} kg is finer than the search on "
+                f"[0, {self.max_mass:g}] kg with {self.candidates} candidates can resolve in "
+                f"floating point; the smallest valid is {smallest:.3g} kg"
+            )
+
+    @property
+    def smallest_tolerance(self) -> float:
+        r"""The finest bracket [kg] the bisection resolves: :math:`4 (c + 1)\, \mathrm{ulp}(m_{max})`.
+
+        A round spreads ``candidates`` masses inside the bracket, :math:`(c + 1)` steps; below
+        a few float spacings of ``max_mass`` per step they would coincide and the bracket
+        could not shrink.
+        """
+        return 4.0 * (self.candidates + 1) * math.ulp(self.max_mass)
 
 
 def read_payload(tab: Table, simulation=None) -> PayloadSpec | None:

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from ..memory import check_fits
 from .table import Table
 
 __all__ = [
@@ -59,6 +60,10 @@ __all__ = [
 GRIDS = ("linspace", "logspace")
 DISTRIBUTIONS = ("loguniform", "normal", "uniform")
 OPTIONS = ("chunk", "keep", "samples", "seed")
+
+#: Estimated bytes per grid value (numpy array plus a tuple of Python floats), per case (its
+#: parameters dict, results-table row and chunk record) and per swept parameter of a case.
+BYTES_PER_VALUE, BYTES_PER_CASE, BYTES_PER_PARAMETER = 48, 512, 128
 
 #: Fixed parameter names; the patterns below add per-joint and per-coordinate ones.
 PARAMETERS = (
@@ -259,6 +264,11 @@ def _read_values(where: str, name: str, value) -> GridAxis | Draw:
             raise ConfigError(f"{where}: sweep.{name}.{kind} n must be an integer >= 1, got {n!r}")
         if int(n) == 0:
             raise ConfigError(f"{where}: sweep.{name} is an empty grid ({kind} with n = 0)")
+        check_fits(
+            f"{where}: sweep.{name}.{kind} n = {int(n)}",
+            BYTES_PER_VALUE * int(n),
+            "use fewer values",
+        )
         if kind == "logspace":
             if not (a > 0 and b > 0):
                 raise ConfigError(
@@ -336,6 +346,14 @@ def read_sweep(tab: Table, extra_names: tuple[str, ...] = ()) -> SweepSpec | Non
             f"({', '.join(DISTRIBUTIONS)})"
         )
     tab.finish()
+    n_cases = math.prod(len(a.values) for a in grid) * samples
+    n_params = len(grid) + len(draws)
+    check_fits(
+        f"{where}: [sweep] of {n_cases} cases ({' x '.join(a.name for a in grid) or 'no grid'}"
+        f"{f', samples = {samples}' if draws else ''})",
+        n_cases * (BYTES_PER_CASE + BYTES_PER_PARAMETER * n_params),
+        "use fewer values or samples",
+    )
     return SweepSpec(
         grid=tuple(grid),
         draws=tuple(draws),

@@ -88,6 +88,30 @@ class LocalWorkers:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _probe(address: str, timeout: float) -> None:
+    """Ask the scheduler at ``address`` who it is; raise unless it answers within ``timeout`` s.
+
+    ``Client(address, timeout=...)`` bounds the TCP connect but not the reply it then waits
+    for: a peer that accepts connections and never answers would hang it for ever.  This one
+    exchange (Dask's handshake, then the ``identity`` request) runs under one deadline.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask() -> None:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity"})
+            reply = await comm.read()
+        finally:
+            comm.abort()
+        if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+            raise ConnectionError(f"the peer is not a Dask scheduler (it answered {reply!r:.60})")
+
+    asyncio.run(asyncio.wait_for(ask(), timeout))
+
+
 class DaskExecutor:
     """Run chunks as Dask tasks on a scheduler at ``address``, or on a LocalCluster."""
 
@@ -127,6 +151,7 @@ class DaskExecutor:
                     )
                     self.client = Client(self.cluster, timeout=timeout)
                 else:
+                    _probe(self.address, DASK_CONNECT_TIMEOUT_S)
                     self.client = Client(self.address, timeout=timeout)
             except Exception as exc:  # OSError, TimeoutError, or garbage from a non-Dask peer
                 self.close()

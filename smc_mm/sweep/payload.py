@@ -19,6 +19,7 @@ with tolerance :math:`m_{hi} - m_{lo}`.
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,7 @@ from .. import strict_json
 from ..atomic import write_text_atomic
 from ..batch import BatchCase, simulate_batch
 from ..errors import ConfigError
+from ..memory import check_fits
 from ..metrics import compute_metrics
 from ..runner import prepare
 from ..scenario import Scenario
@@ -36,6 +38,21 @@ __all__ = ["admissible", "bracket", "gain_cases", "run_payload", "search_payload
 
 #: Largest number of runs simulated together (one lockstep batch).
 BATCH = 64
+
+#: Estimated bytes per mass of a round (its batch case and its evaluation record).
+BYTES_PER_CANDIDATE = 2048
+
+
+def max_rounds(spec) -> int:
+    """Rounds after which every bracket is narrower than ``tolerance`` (plus two spare).
+
+    Round 0 leaves a bracket of ``max_mass / (c - 1)`` at most, each later one divides it by
+    ``c + 1``; :meth:`~smc_mm.scenario.payload.PayloadSpec.smallest_tolerance` keeps the count
+    finite.  The search also closes a bracket that stopped shrinking.
+    """
+    c = spec.candidates
+    ratio = spec.max_mass / spec.tolerance
+    return 2 + max(1, math.ceil(math.log(max(ratio, 1.0)) / math.log(c + 1)))
 
 
 def admissible(result, transient: float, max_ee_rms: float, startup: float) -> tuple[bool, dict]:
@@ -99,6 +116,12 @@ def search_payload(scenario: Scenario, progress=None) -> list[dict]:
     coords = list(p.plant.coordinate_names)
     joints = [str(n) for n in p.plant.model.names[1:]]
     cases = gain_cases(scenario, coords, joints)
+    check_fits(
+        f"{scenario.source}: payload.candidates = {spec.candidates} x {len(cases)} gain case(s)",
+        BYTES_PER_CANDIDATE * max(spec.candidates, 2) * len(cases),
+        "use fewer candidates",
+    )
+    limit = max_rounds(spec)
     state = [
         {"label": lab, "params": par, "case": bc, "evals": [], "lo": 0.0, "hi": spec.max_mass}
         for lab, par, bc in cases
@@ -140,8 +163,10 @@ def search_payload(scenario: Scenario, progress=None) -> list[dict]:
             lo, hi = bracket(
                 [e["mass_kg"] for e in st["evals"]], [e["admissible"] for e in st["evals"]]
             )
+            shrank = not (hi - lo >= st["hi"] - st["lo"]) or rounds == 1
             st["lo"], st["hi"], st["rounds"] = lo, hi, rounds
-            if np.isfinite(lo) and np.isfinite(hi) and hi - lo > spec.tolerance:
+            wide = np.isfinite(lo) and np.isfinite(hi) and hi - lo > spec.tolerance
+            if wide and shrank and rounds < limit:  # a bracket that stopped shrinking stops
                 still.append(j)
         open_cases = still
         if progress is not None:
