@@ -84,13 +84,13 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     The temporary file lives in the same directory (``.<name>.<random>.tmp<suffix>``), so the
     final ``os.replace`` is atomic on POSIX file systems.  Before the rename the file is
     flushed to disk; after it, the directory.  On any exception the temporary file is removed,
-    ``path`` is left as it was, and an :class:`OSError` naming the temporary file is re-raised
-    naming ``path`` instead.
+    ``path`` is left as it was, and an :class:`OSError` naming the temporary file, or no file
+    (``write`` on a full disk), is re-raised naming ``path`` instead.
     """
     path = Path(path)
     tmp: Path | None = None
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        _make_parent(path)
         fd, tmp_name = tempfile.mkstemp(
             prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent
         )
@@ -104,6 +104,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         fsync_directory(path.parent)
     except OSError as exc:
         renamed = retarget_error(exc, str(tmp), str(path)) if tmp is not None else None
+        if renamed is None and exc.errno is not None and exc.filename is None:
+            # write() and flush() name no file (a full disk, an I/O error): name the file
+            renamed = type(exc)(exc.errno, exc.strerror, str(path))
         if renamed is None and exc.errno is not None and exc.filename is not None:
             # mkstemp reports its own random name: name the file the caller asked for
             if str(exc.filename).startswith(str(path.parent / f".{path.name}.")):
@@ -115,6 +118,20 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         if tmp is not None:
             with contextlib.suppress(OSError):
                 tmp.unlink()
+
+
+def _make_parent(path: Path) -> None:
+    """Create ``path``'s missing parent folders; a file in the way is "Not a directory".
+
+    ``mkdir(parents=True, exist_ok=True)`` would say "File exists" about the file
+    (``out.txt/my.toml`` under a file ``out.txt``); the error names that file instead.
+    """
+    for up in (path.parent, *path.parent.parents):
+        if up.exists() or up.is_symlink():
+            if not up.is_dir():
+                raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(up))
+            break
+    path.parent.mkdir(parents=True, exist_ok=True)
 
 
 def _umask() -> int:

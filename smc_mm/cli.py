@@ -86,11 +86,13 @@ def _parser() -> argparse.ArgumentParser:
 def _run_and_report(scenario, args, command: str, extra_fn=None) -> list[dict]:
     from .errors import ConfigError
     from .output_dir import OutputFolder
+    from .overlap import refuse_output_onto_inputs, scenario_inputs
     from .report import format_table, write_report
     from .runner import run_cases
 
     if not args.replay_fps > 0:  # argument checks first: prepare() may clean up leftovers
         raise ConfigError(f"--replay-fps must be > 0, got {args.replay_fps!r}")
+    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
     folder = OutputFolder(args.out, command, what="--out", info={"scenario": scenario.name})
     for note in folder.prepare():  # refuse a folder smc_mm did not write before simulating
         print(f"note: {note}", file=sys.stderr, flush=True)

@@ -52,7 +52,7 @@ from .atomic import fsync_directory, fsync_file, retarget_error, write_text_atom
 from .errors import ConfigError, OutputFolderError
 from .signals import signals_deferred
 
-__all__ = ["MARKER", "MARKER_FORMAT", "OutputFolder", "is_output_folder"]
+__all__ = ["MARKER", "MARKER_FORMAT", "OutputFolder", "is_output_folder", "marker_problem"]
 
 MARKER = ".smc_mm-output.json"
 """Name of the marker file that every folder written by :class:`OutputFolder` carries."""
@@ -65,12 +65,29 @@ _SIBLING = re.compile(r"^\.(?P<name>.+)\.smc-mm-(?P<kind>tmp|old)-(?P<pid>\d+)-(
 
 def is_output_folder(path: str | Path) -> bool:
     """Whether ``path`` is a folder carrying a valid smc_mm marker file."""
+    return marker_problem(path) is None
+
+
+def marker_problem(path: str | Path) -> str | None:
+    """What is wrong with the marker file of folder ``path``: ``None`` when it is valid.
+
+    ``"missing"`` when there is none, else how it is damaged (unreadable, not JSON, not an
+    smc_mm marker), so that a damaged marker is never reported as a missing one.
+    """
     marker = Path(path) / MARKER
     try:
-        doc = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False
-    return isinstance(doc, dict) and doc.get("format") == MARKER_FORMAT
+        text = marker.read_bytes()
+    except FileNotFoundError:
+        return "missing"
+    except OSError as exc:
+        return f"unreadable ({exc.strerror})"
+    try:
+        doc = json.loads(text.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError):
+        return "corrupted (not JSON)"
+    if not (isinstance(doc, dict) and doc.get("format") == MARKER_FORMAT):
+        return f"corrupted (not a {MARKER_FORMAT!r} marker)"
+    return None
 
 
 def _process_alive(pid: int) -> bool:
@@ -194,12 +211,19 @@ class OutputFolder:
                 f"{shown} is the current folder or holds it; run from elsewhere or choose "
                 "another folder"
             )
-        if is_output_folder(t):
+        problem = marker_problem(t)
+        if problem is None:
             return
         try:
             empty = next(os.scandir(t), None) is None
         except OSError as exc:
             raise OutputFolderError(f"cannot read {shown}: {exc.strerror}") from None
+        if problem != "missing":
+            raise OutputFolderError(
+                f"{shown} has a {problem} {MARKER}: it may not be a folder smc_mm wrote; "
+                "refusing to replace it: check it, then remove the folder yourself or choose "
+                "a new folder name"
+            )
         if not empty:
             raise OutputFolderError(
                 f"{shown} is a folder smc_mm did not write (it has no {MARKER}); refusing to "
@@ -410,7 +434,14 @@ class OutputFolder:
             os.close(fd)
 
     def _reraise_retargeted(self, exc: BaseException) -> None:
-        """Re-raise ``exc`` naming :attr:`path` where it named the temporary folder or target."""
+        """Re-raise ``exc`` naming :attr:`path` where it named the temporary folder or target.
+
+        An :class:`OSError` that names no file (a library's ``write`` on a full disk) is
+        re-raised naming :attr:`path`, the folder being written.
+        """
+        if isinstance(exc, OSError) and exc.errno is not None and exc.filename is None:
+            named = type(exc)(exc.errno, exc.strerror, str(self.path))
+            raise named.with_traceback(exc.__traceback__) from None
         renamed = None
         for old in (self._temp_text, self._aside_text, str(self.target)):
             again = retarget_error(renamed or exc, old, str(self.path))

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .atomic import write_text_atomic
 from .errors import ConfigError, ResultFileError
+from .overlap import refuse_output_onto_inputs
 from .resources import packaged_scenario
 
 __all__ = ["add_init_parser", "scenario_names", "scenario_text"]
@@ -76,6 +77,9 @@ def run_init(args: argparse.Namespace) -> int:
     if args.out.strip() == "":
         raise ConfigError("--out must name a file, got ''")
     out = Path(args.out)
+    stem = args.name[: -len(".toml")] if args.name.endswith(".toml") else args.name
+    template = packaged_scenario(f"{stem}.toml")
+    refuse_output_onto_inputs(out, "--out", [("packaged scenario", template)], folder=False)
     if out.is_dir():
         raise ResultFileError(f"--out {out} is a folder; name a .toml file")
     if out.exists() and not args.force:

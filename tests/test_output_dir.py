@@ -118,13 +118,25 @@ def test_a_folder_smc_mm_did_not_write_is_refused_untouched(tmp_path):
     assert tree(out) == before and siblings(out) == []
 
 
-def test_a_damaged_marker_does_not_count(tmp_path):
-    """A marker file that is not smc_mm's JSON does not make a folder replaceable."""
+@pytest.mark.parametrize(
+    ("content", "why"),
+    [
+        (b'{"format": "other"}', "corrupted (not a 'smc_mm-output' marker)"),
+        (b'{"format": "smc_mm-out', "corrupted (not JSON)"),
+        (b"\xff\xfe\x00", "corrupted (not JSON)"),
+        (b"[1, 2]", "corrupted (not a 'smc_mm-output' marker)"),
+    ],
+)
+def test_a_damaged_marker_does_not_count_and_is_named_damaged(tmp_path, content, why):
+    """A marker that is not smc_mm's JSON: refused, reported as damaged (never as missing)."""
     out = tmp_path / "fake"
     out.mkdir()
-    (out / MARKER).write_text('{"format": "other"}', encoding="utf-8")
-    with pytest.raises(OutputFolderError, match="did not write"):
+    (out / MARKER).write_bytes(content)
+    with pytest.raises(OutputFolderError) as err:
         OutputFolder(out, "run").prepare()
+    assert f"has a {why} {MARKER}" in str(err.value)
+    assert "no " + MARKER not in str(err.value)
+    assert (out / MARKER).read_bytes() == content
 
 
 def test_a_file_at_the_path_is_refused(tmp_path):

@@ -9,13 +9,18 @@ from pathlib import Path
 __all__ = ["add_sweep_parsers"]
 
 
+#: Most worker processes ``--workers`` starts (each holds its own robot model and batch).
+MAX_WORKERS = 256
+
+
 def _workers(text: str) -> int:
+    want = f"must be an integer from 1 to {MAX_WORKERS}, got {text!r}"
     try:
         n = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+        raise argparse.ArgumentTypeError(want) from None
+    if not 1 <= n <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(want)
     return n
 
 
@@ -59,6 +64,7 @@ def add_sweep_parsers(sub) -> None:
 
 def _cmd_sweep(args) -> int:
     from ..errors import ConfigError
+    from ..overlap import refuse_output_onto_inputs, scenario_inputs
     from ..scenario import load_scenario
     from .executors import make_executor
     from .run import run_sweep
@@ -66,6 +72,7 @@ def _cmd_sweep(args) -> int:
     if str(args.out) in ("", "."):
         raise ConfigError(f"--out must name a folder, got {str(args.out)!r}")
     scenario = load_scenario(args.scenario)
+    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
     for note in [] if args.quiet else scenario.notes():
         print(f"note: {note}", file=sys.stderr, flush=True)
     keep = None
@@ -111,10 +118,12 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_payload(args) -> int:
+    from ..overlap import refuse_output_onto_inputs, scenario_inputs
     from ..scenario import load_scenario
     from .payload import run_payload
 
     scenario = load_scenario(args.scenario)
+    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
     for note in [] if args.quiet else scenario.notes():
         print(f"note: {note}", file=sys.stderr, flush=True)
     doc = run_payload(scenario, args.out, stream=None if args.quiet else sys.stderr)

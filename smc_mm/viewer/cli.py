@@ -80,6 +80,7 @@ def run_replay(args: argparse.Namespace) -> int:
         ViewerError: meshcat is missing, the port is busy, or the server failed.
         ConfigError: a non-positive ``--speed`` or ``--fps``, or a bad ``--port``.
     """
+    from ..overlap import refuse_output_onto_inputs
     from ..result import SimulationResult
     from .backend import require_meshcat
     from .replay import check_positive
@@ -87,8 +88,13 @@ def run_replay(args: argparse.Namespace) -> int:
     require_meshcat()
     speed = check_positive("--speed", args.speed)
     fps = check_positive("--fps", args.fps)
+    if args.html is not None:
+        refuse_output_onto_inputs(args.html, "--html", [("result file", args.result)], False)
     result = SimulationResult.load(args.result)
     robot = result.rebuild_robot()
+    if args.html is not None:
+        urdf = getattr(robot, "source_urdf", None)
+        refuse_output_onto_inputs(args.html, "--html", [("URDF", urdf)], folder=False)
 
     if args.html is not None:
         from .html import write_html_replay
