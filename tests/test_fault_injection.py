@@ -140,8 +140,13 @@ COMMANDS = {
         None,
         ("start", "end"),
     ),
-    "init": (["init", "--out", "OUT", "--force"], "old_init.toml", "new_init.toml", None,
-             ("start", "end")),  # fmt: skip
+    "init": (
+        ["init", "--out", "OUT", "--force"],
+        "old_init.toml",
+        "new_init.toml",
+        None,
+        ("start", "end"),
+    ),
 }
 CASES = {"run": 8, "paper": 3, "sweep": 6, "sweep-workers": 3, "payload": 6, "replay": 6, "init": 8}
 
@@ -158,8 +163,13 @@ def plan() -> list[dict]:
                 phase, rng.uniform(0, 0.03)
             )
             cases.append(
-                {"command": name, "i": i, "signal": SIGNALS[rng.randrange(3)], "phase": phase,
-                 "delay": delay}  # fmt: skip
+                {
+                    "command": name,
+                    "i": i,
+                    "signal": SIGNALS[rng.randrange(3)],
+                    "phase": phase,
+                    "delay": delay,
+                }
             )
     return cases
 
@@ -297,8 +307,10 @@ def test_a_silent_or_wrong_dask_peer_fails_within_the_connect_timeout(world, see
         port, stop = _peer(kind)
         out = world / f"dask_{seed}_{kind.replace(' ', '_')}"
         try:
-            cmd = Command(["sweep", "sweep_new.toml", "--out", out, "--dask",
-                           f"tcp://127.0.0.1:{port}"], cwd=world)  # fmt: skip
+            cmd = Command(
+                ["sweep", "sweep_new.toml", "--out", out, "--dask", f"tcp://127.0.0.1:{port}"],
+                cwd=world,
+            )
             rc, _, err = cmd.finish(timeout=60)  # the README promises 3 s, far less than 60
         finally:
             stop()

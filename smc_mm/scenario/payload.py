@@ -69,7 +69,7 @@ class PayloadSpec:
 
     @property
     def smallest_tolerance(self) -> float:
-        r"""The finest bracket [kg] the bisection resolves: :math:`4 (c + 1)\, \mathrm{ulp}(m_{max})`.
+        r"""The finest bracket [kg] the search resolves, :math:`4 (c + 1)\, \mathrm{ulp}(m_{max})`.
 
         A round spreads ``candidates`` masses inside the bracket, :math:`(c + 1)` steps; below
         a few float spacings of ``max_mass`` per step they would coincide and the bracket
