@@ -18,7 +18,26 @@ import signal
 import threading
 from collections.abc import Iterator
 
-__all__ = ["HANDLED_SIGNALS", "Interrupted", "signals_as_exceptions", "signals_deferred"]
+__all__ = [
+    "HANDLED_SIGNALS",
+    "Interrupted",
+    "received",
+    "signals_as_exceptions",
+    "signals_deferred",
+]
+
+_RECEIVED: list[int] = []  # every signal the handlers below saw, in order
+
+
+def received() -> tuple[int, ...]:
+    """The signals this process received inside :func:`signals_as_exceptions`, in order.
+
+    The console script exits by the first of them whatever the command did after it: an
+    ``Interrupted`` raised inside a C extension's import can come out as an ``ImportError``,
+    and a library may swallow a ``KeyboardInterrupt``; the signal still decides the exit.
+    """
+    return tuple(_RECEIVED)
+
 
 HANDLED_SIGNALS: tuple[signal.Signals, ...] = tuple(
     getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
@@ -64,6 +83,7 @@ def signals_as_exceptions() -> Iterator[None]:
         return
 
     def handler(signum, frame):
+        _RECEIVED.append(int(signum))
         raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in HANDLED_SIGNALS}
@@ -91,6 +111,7 @@ def signals_deferred() -> Iterator[None]:
     pending: list[int] = []
 
     def hold(signum, frame):
+        _RECEIVED.append(int(signum))
         pending.append(signum)
 
     previous = {}

@@ -2,18 +2,24 @@
 
 A signal can arrive at any moment of a command's life, and each of SIGINT, SIGTERM and SIGHUP
 must end it with exit code ``128 + n`` (130, 143, 129) and the one line
-``error: interrupted (SIGTERM)``.  Three windows escape :func:`smc_mm.signals.signals_as_exceptions`
-alone:
+``error: interrupted (SIGTERM)``.  Three windows escape
+:func:`smc_mm.signals.signals_as_exceptions` alone:
 
-1. the start-up imports (numpy, Pinocchio, numba: about half a second), before any smc_mm code
-   runs; this package imports nothing heavy, so :func:`main` installs the handlers before
-   ``import smc_mm`` starts them;
-2. the end, after a command's handlers are restored: they are never restored to the defaults
-   here; after the command the handlers only *record* a signal;
-3. the interpreter's shutdown (atexit functions, worker pools): the last atexit function holds
-   the three signals back (``pthread_sigmask``), takes those recorded or pending, and ends the
-   process with the exit code of the first (``os._exit``), printing its line unless one was
-   printed.  Only the few microseconds between that check and the exit remain.
+1. the start-up imports (numpy, Pinocchio, numba: about half a second of CPU) before any
+   smc_mm code runs.  This package imports nothing heavy, so :func:`main` installs its
+   handlers first; during the imports they only *record* a signal (an exception raised inside
+   a C extension's initialisation comes out as a misleading ``ImportError``, or worse), and
+   the command exits by it as soon as the imports are done;
+2. the end, after the command's own handlers are restored: they are restored to these, never
+   to the defaults, and these again only record;
+3. the interpreter's shutdown (atexit functions, worker pools): the last atexit function
+   flushes the output, blocks the three signals (``pthread_sigmask``), takes every signal
+   recorded or pending, and ends the process (``os._exit``) with the exit code of the first,
+   printing its line unless one was printed.  Only the microseconds between that check and the
+   exit remain.
+
+Whatever a command raised, once a signal was received the exit is the signal's: its
+``Interrupted`` may have come out of a C extension as another exception, or been swallowed.
 
 It lives outside the ``smc_mm`` package because importing ``smc_mm.anything`` imports
 ``smc_mm/__init__.py``, which loads the whole library.
@@ -32,10 +38,10 @@ _HANDLED = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if 
 
 
 class SignalExit(KeyboardInterrupt):
-    """A signal stopped the command before or after :mod:`smc_mm.signals` took over.
+    """A signal stopped the command outside :mod:`smc_mm.signals`' handlers.
 
     Attributes:
-        signum: the signal number; the exit code is ``128 + signum``.
+        signum: The signal number; the exit code is ``128 + signum``.
     """
 
     def __init__(self, signum: int) -> None:
@@ -44,24 +50,31 @@ class SignalExit(KeyboardInterrupt):
 
 
 class _State:
-    raising = True  # False once the command is over: a signal is then only recorded
-    late: list[int] = []  # signals recorded after the command was over
+    raising = False  # True while the command runs: a signal then raises SignalExit
+    received: list[int] = []  # every signal these handlers saw, in order
     code = 0  # the exit code decided so far
-    reported = False  # an "error: interrupted" line was printed
+    reported = False  # the "error: interrupted" line was printed
 
 
 def _handler(signum, frame):
+    _State.received.append(int(signum))
     if _State.raising:
         raise SignalExit(signum)
-    _State.late.append(int(signum))
 
 
-def _interruption_code(exc: BaseException) -> int | None:
-    """128 + n if ``exc`` (or an exception it was raised while handling) is a signal's."""
+def _all_received() -> list[int]:
+    """Signals seen by these handlers and by :mod:`smc_mm.signals` (if it was imported)."""
+    lib = sys.modules.get("smc_mm.signals")
+    theirs = list(lib.received()) if lib is not None and hasattr(lib, "received") else []
+    return _State.received + theirs
+
+
+def _signum_of(exc: BaseException | None) -> int | None:
+    """The signal behind ``exc`` or an exception it was raised while handling, else None."""
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
-            return 128 + int(getattr(exc, "signum", signal.SIGINT))
+            return int(getattr(exc, "signum", signal.SIGINT))
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
     return None
@@ -75,29 +88,36 @@ def _say(line: str) -> None:
         pass
 
 
+def _interrupted(signum: int) -> int:
+    if not _State.reported:
+        _say(f"error: interrupted ({signal.Signals(signum).name})")
+        _State.reported = True
+    return 128 + signum
+
+
 def _from_exception(exc: BaseException) -> int:
     """The exit code of what stopped the command line, its one line printed."""
+    signum = _signum_of(exc)
+    if signum is None and _all_received():
+        signum = _all_received()[0]
+    if signum is not None:
+        return _interrupted(signum)
     if isinstance(exc, SystemExit):  # argparse (usage errors, --help, --version), sys.exit
         if exc.code is None or isinstance(exc.code, int):
             return int(exc.code or 0)
         _say(str(exc.code))
         return 1
-    code = _interruption_code(exc)
-    if code is None:
-        try:
-            from smc_mm.cli import report
+    try:
+        from smc_mm.cli import report
 
-            code = report(exc)
-        except Exception:  # noqa: BLE001 - the library itself failed to import
-            code = None
-        if code is None:  # a bug: show it
-            import traceback
+        code = report(exc)
+    except Exception:  # noqa: BLE001 - the library itself failed to import
+        code = None
+    if code is None:  # a bug: show it
+        import traceback
 
-            traceback.print_exception(type(exc), exc, exc.__traceback__)
-            return 1
-        return code
-    _say(f"error: interrupted ({signal.Signals(code - 128).name})")
-    _State.reported = True
+        traceback.print_exception(type(exc), exc, exc.__traceback__)
+        return 1
     return code
 
 
@@ -110,27 +130,27 @@ def _flush() -> None:
 
 
 def _final() -> None:
-    """The last atexit function: exit by the first signal recorded or pending, else the code.
+    """The last atexit function: exit by the first signal received or pending, else the code.
 
-    The output is flushed first, while a signal is still recorded; then the three signals are
-    blocked, and one that arrived since is found pending.
+    The output is flushed first, while a signal is still only recorded; then the three signals
+    are blocked, and one that arrived since is found pending.
     """
+    _State.raising = False
     _flush()
     try:
         signal.pthread_sigmask(signal.SIG_BLOCK, _HANDLED)
-        late = list(_State.late) + [s for s in signal.sigpending() if s in _HANDLED]
+        pending = [s for s in signal.sigpending() if s in _HANDLED]
     except (AttributeError, OSError):  # pragma: no cover - no sigmask on this platform
-        late = list(_State.late)
+        pending = []
+    signals = _all_received() + pending
     code = _State.code
-    if late and code not in {128 + s for s in _HANDLED}:
-        if not _State.reported:
-            _say(f"error: interrupted ({signal.Signals(late[0]).name})")
-        code = 128 + late[0]
+    if signals and not _State.reported:
+        code = _interrupted(signals[0])
     os._exit(code)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``smc-mm`` as a process: handlers first, the command, then exit by any late signal.
+    """Run ``smc-mm`` as a process: handlers first, the command, then exit by any signal.
 
     For the console script only: at exit it ends the process itself (``os._exit``).  Call
     :func:`smc_mm.cli.main` to run a command inside a program.
@@ -140,8 +160,11 @@ def main(argv: list[str] | None = None) -> int:
     atexit.register(_final)  # registered first, so it runs last
     try:
         try:
-            from smc_mm.cli import run
+            from smc_mm.cli import run  # the imports: signals are recorded, not raised
 
+            if _State.received:
+                raise SignalExit(_State.received[0])
+            _State.raising = True
             _State.code = run(argv)
         finally:
             _State.raising = False

@@ -2,7 +2,8 @@
 
 Signals: every command (``run``, ``paper``, ``sweep`` embedded and with ``--workers 2``,
 ``payload``, ``replay --html``, ``init --out``) writes into an output that holds an earlier
-one, and is sent SIGINT, SIGTERM or SIGHUP at a seeded random moment of one of three phases:
+one (a ``run`` folder for ``run``, ``paper`` and ``sweep``), and is sent SIGINT, SIGTERM or
+SIGHUP at a seeded random moment of one of three phases:
 
 - ``start``: 0-0.4 s after it installs its handlers, during the imports of numpy, Pinocchio
   and numba;
@@ -24,7 +25,6 @@ never answers, never accepts, answers garbage, or hangs up: one line, exit 1, no
 
 from __future__ import annotations
 
-import json
 import random
 import re
 import signal
@@ -68,8 +68,7 @@ def world(tmp_path_factory, cli):
     (root / "old.toml").write_text(_run_scenario(3, "old"), encoding="utf-8")
     (root / "new.toml").write_text(_run_scenario(2, "new"), encoding="utf-8")
     sweep = paper_body() + TINY_SWEEP
-    (root / "sweep_old.toml").write_text(sweep, encoding="utf-8")
-    (root / "sweep_new.toml").write_text(sweep.replace("seed = 7", "seed = 8"), encoding="utf-8")
+    (root / "sweep_new.toml").write_text(sweep, encoding="utf-8")
     (root / "arm1.urdf").write_text(PAYLOAD_URDF, encoding="utf-8")
     coarse = PAYLOAD_SCENARIO.replace("tolerance = 0.002", "tolerance = 0.3")
     (root / "pay_old.toml").write_text(coarse, encoding="utf-8")
@@ -78,10 +77,9 @@ def world(tmp_path_factory, cli):
     )
     first = [
         ["run", "old.toml", "--out", "old_run", "--no-replay"],
-        ["sweep", "sweep_old.toml", "--out", "old_sweep"],
         ["payload", "pay_old.toml", "--out", "old_pay"],
         ["run", "new.toml", "--out", "new_run", "--no-replay"],
-        ["sweep", "sweep_new.toml", "--out", "new_sweep"],
+        ["sweep", "sweep_new.toml", "--out", "new_sweep", "--no-figures"],
         ["payload", "pay_new.toml", "--out", "new_pay"],
         ["init", "--out", "new_init.toml"],
     ]
@@ -114,14 +112,14 @@ COMMANDS = {
     ),
     "sweep": (
         ["sweep", "sweep_new.toml", "--out", "OUT", "--no-figures"],
-        "old_sweep",
+        "old_run",
         "new_sweep",
         "sweep: ",
         ("start", "middle", "end"),
     ),
     "sweep-workers": (
         ["sweep", "sweep_new.toml", "--out", "OUT", "--no-figures", "--workers", "2"],
-        "old_sweep",
+        "old_run",
         "new_sweep",
         "sweep: ",
         ("start", "middle", "end"),
@@ -181,6 +179,9 @@ SAME_BYTES = ("results.csv", "payload.csv")
 
 def _same_output(out: Path, ref: Path) -> bool:
     """Whether ``out`` is the complete new output ``ref`` (its files; tables byte for byte)."""
+    if ref.suffix == ".html":  # a page holds fresh uuids: the same size and the same end
+        new, want = out.read_bytes(), ref.read_bytes()
+        return len(new) == len(want) and new[-16:] == want[-16:]
     if ref.is_file():
         return out.is_file() and out.read_bytes() == ref.read_bytes()
     mine, theirs = tree(out), tree(ref)
@@ -326,10 +327,3 @@ def test_a_silent_or_wrong_dask_peer_fails_within_the_connect_timeout(world, see
             err,
         ), (kind, err)
         assert not out.exists() and not alive, (kind, alive)
-
-
-def test_the_summary_of_the_new_sweep_differs_from_the_old(world):
-    """The fixture's two sweeps really differ (so 'old intact or new complete' can tell)."""
-    old = json.loads((world / "old_sweep" / "summary.json").read_text())
-    new = json.loads((world / "new_sweep" / "summary.json").read_text())
-    assert old != new

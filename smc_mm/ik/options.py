@@ -27,6 +27,10 @@ ORIENTATIONS = ("initial", "none")
 _HUGE = 1e10
 
 
+#: Most Newton iterations per sample a user may ask for: each sample's loop stays bounded.
+MAX_ITER = 10_000
+
+
 @dataclass(frozen=True)
 class IKOptions:
     """How the constrained IK resolves redundancy and what it keeps to.
@@ -44,7 +48,7 @@ class IKOptions:
         limit_weight: beta, the weight of the limit barrier [-] (> 0).
         tol: Newton stops when the task residual is below ``tol`` [m or rad] and the step
             below ``tol`` [rad or m] (> 0).
-        max_iter: Newton iterations allowed per sample (>= 1).
+        max_iter: Newton iterations allowed per sample (1 to :data:`MAX_ITER`).
         velocity_fraction: Every arm joint's rate stays within this fraction of its URDF
             velocity limit (> 0; :mod:`smc_mm.ik.rate_limits`).
         max_acceleration: Acceleration bound by joint name [rad/s^2 or m/s^2] (> 0), with
@@ -95,6 +99,8 @@ class IKOptions:
             raise ConfigError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
         if self.max_iter < 1:
             raise ConfigError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
+        if self.max_iter > MAX_ITER:  # every sample's Newton loop stays bounded
+            raise ConfigError(f"max_iter must be at most {MAX_ITER}, got {self.max_iter!r}")
         object.__setattr__(self, "max_iter", int(self.max_iter))
         fraction = finite_number("velocity_fraction", self.velocity_fraction, "-")
         if fraction <= 0:

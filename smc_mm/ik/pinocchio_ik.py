@@ -28,6 +28,7 @@ from .._validate import check_instance, check_vector
 from ..errors import ConfigError, UnreachableError
 from ..robot import RobotModel
 from ..trajectories.sample import PathSample, as_times, finite_number
+from .options import MAX_ITER
 from .two_link import where
 
 __all__ = ["PinocchioIK"]
@@ -85,6 +86,8 @@ class PinocchioIK:
             raise ConfigError(f"min_sv_ratio must be in [0, 1), got {min_sv_ratio!r}")
         if isinstance(max_iter, bool) or int(max_iter) != max_iter or max_iter < 1:
             raise ConfigError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+        if max_iter > MAX_ITER:  # every sample's Newton loop stays bounded
+            raise ConfigError(f"max_iter must be at most {MAX_ITER}, got {max_iter!r}")
         self.max_iter = int(max_iter)
         self.arm = np.asarray(robot.arm_v_index, dtype=np.intp)
         self.nb = int(robot.base.nv)
