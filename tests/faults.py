@@ -115,6 +115,7 @@ class Command:
         )
         self.out: list[str] = []
         self.err: list[str] = []
+        self._stop_on: str | None = None
         self._new = threading.Condition()
         self._threads = [
             threading.Thread(target=self._drain, args=(self.proc.stdout, self.out), daemon=True),
@@ -123,8 +124,18 @@ class Command:
         for t in self._threads:
             t.start()
 
+    def stop_on(self, text: str) -> None:
+        """SIGSTOP the process from the reading thread the moment a line holds ``text``."""
+        self._stop_on = text
+
     def _drain(self, stream, lines) -> None:
         for line in stream:
+            if self._stop_on is not None and self._stop_on in line:
+                self._stop_on = None
+                try:
+                    os.kill(self.proc.pid, signal.SIGSTOP)
+                except ProcessLookupError:
+                    pass
             with self._new:
                 lines.append(line)
                 self._new.notify_all()

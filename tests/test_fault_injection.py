@@ -9,8 +9,8 @@ SIGHUP at a seeded random moment of one of three phases:
   and numba;
 - ``middle``: a random delay after its first progress line (simulating, a sweep's chunk, a
   payload round);
-- ``end``: 0-30 ms after it printed its last line (``wrote ...``), when the command is over
-  and the process is exiting.
+- ``end``: 0-4 ms after it printed its last line (``wrote ...``; stopped by SIGSTOP the moment
+  the line is read, then continued), when the command is over and the process is exiting.
 
 The signal is sent while the process is stopped and alive (:func:`faults.deliver`), so it
 must be answered: exit ``128 + n``, the last stderr line ``error: interrupted (SIGTERM)``
@@ -25,6 +25,7 @@ never answers, never accepts, answers garbage, or hangs up: one line, exit 1, no
 
 from __future__ import annotations
 
+import os
 import random
 import re
 import signal
@@ -158,7 +159,7 @@ def plan() -> list[dict]:
         for i in range(n):
             phase = phases[i % len(phases)]
             delay = {"start": rng.uniform(0, 0.4), "middle": rng.uniform(0, 0.3)}.get(
-                phase, rng.uniform(0, 0.03)
+                phase, rng.uniform(0, 0.004)
             )
             cases.append(
                 {
@@ -204,6 +205,8 @@ def signalled(world: Path, case: dict) -> list[str]:
     before = tree(out)
     argv = [str(out) if a == "OUT" else a for a in args]
     cmd = Command(argv, cwd=world)
+    if case["phase"] == "end":  # stopped the moment it prints it, then run on for the delay
+        cmd.stop_on("wrote ")
     label = f"{case} pid {cmd.proc.pid}"
     delivered = False
     if cmd.wait_handlers():
@@ -211,6 +214,7 @@ def signalled(world: Path, case: dict) -> list[str]:
             cmd.wait_line(progress)
         elif case["phase"] == "end":
             cmd.wait_line("wrote ")
+            os.kill(cmd.proc.pid, signal.SIGCONT)
         time.sleep(case["delay"])
         delivered = deliver(cmd.proc.pid, case["signal"])
     rc, stdout, stderr = cmd.finish()
