@@ -27,12 +27,14 @@ def wheel(tmp_path_factory) -> Path:
 
 
 def test_wheel_contains_package_data(wheel):
-    """The wheel ships the paper URDF, the paper scenario and the console script."""
+    """The wheel ships the paper URDF, the paper scenario and the console script (its entry
+    module smc_mm_entry, which installs the signal handlers before importing smc_mm)."""
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "smc_mm/urdf/mm2link.urdf" in names
     assert "smc_mm/scenarios/paper.toml" in names
+    assert "smc_mm_entry/__init__.py" in names
     entry = next(n for n in names if n.endswith("entry_points.txt"))
-    assert "smc-mm = smc_mm.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
+    assert "smc-mm = smc_mm_entry:main" in zipfile.ZipFile(wheel).read(entry).decode()
 
 
 def test_wheel_maps_the_top_level_urdf_folder_and_every_subpackage(wheel):
