@@ -30,9 +30,9 @@ def made(tmp_path_factory, cli):
     root = tmp_path_factory.mktemp("onto")
     (root / "arm1.urdf").write_text(PAYLOAD_URDF, encoding="utf-8")
     (root / "p.toml").write_text(
-        PAYLOAD_SCENARIO.replace("duration = 0.6", "duration = 0.05").replace(
-            "transient = 0.3", "transient = 0.01"
-        ),
+        PAYLOAD_SCENARIO.replace("duration = 0.6", "duration = 0.05")
+        .replace("transient = 0.3", "transient = 0.01")
+        .replace("startup = 0.3", "startup = 0.01"),
         encoding="utf-8",
     )
     proc = cli("run", "p.toml", "--out", "out", "--no-replay", "--no-figures", cwd=root)
