@@ -2,7 +2,8 @@
 
 Usage: python benchmarks/ik.py [--repeat N] [--duration S]
 
-For each robot (example-robot-data URDFs): a UR5 on a planar base on a vertical 0.2 m circle
+For each robot (example-robot-data URDFs): the UR5 preset (mounted on its base body, on a
+planar base) and a UR5 directly on a planar base on a vertical 0.2 m circle
 (posture "elbow up, tool down"), a Panda on a planar base on a tilted circle holding its initial
 hand orientation, TIAGo reduced (base, torso, 7 arm joints) on its base arc with a vertical
 0.08 m gripper circle, and the paper's 2R arm through the same constrained solver
@@ -42,6 +43,7 @@ UR_READY = {
 
 
 BEFORE = {  # CPU us per sample, main at e13300d, 3 s paths (module docstring)
+    "UR5 preset": None,  # not measured before
     "UR5": 1525,
     "Panda": 1492,
     "TIAGo": 1418,
@@ -65,6 +67,14 @@ def cases():
     arc = ArcPath(center=(0.0, 1.5), radius=1.5, speed=0.1, ramp_time=1.0)
     gripper = CirclePath((0.65, 0.0, 0.85), 0.08, 4.0, normal=(1.0, 0.0, 0.0))
     return [
+        (
+            "UR5 preset, mounted on its base, vertical circle",
+            RobotModel.from_name("ur5"),
+            line,
+            vertical,
+            "pinocchio",
+            IKOptions(),
+        ),
         (
             "UR5, planar base, vertical circle",
             ur5,
@@ -116,8 +126,9 @@ def main() -> None:
         speed = float(np.max(np.max(np.abs(ref.zd[:, arm]), axis=0) / limit[arm]))
         before = next(v for k, v in BEFORE.items() if label.startswith(k))
         wall, cpu = (1e6 * statistics.median(x) / t.size for x in (walls, cpus))
+        before = "-" if before is None else str(before)
         print(
-            f"{label:52s} {wall:9.0f} {cpu:9.0f} {before:11d}  FK {err:.1e} m, "
+            f"{label:52s} {wall:9.0f} {cpu:9.0f} {before:>11s}  FK {err:.1e} m, "
             f"rate <= {speed:.2f} x limit"
         )
 

@@ -1,8 +1,8 @@
 """Inverse kinematics: analytic for the planar 2R arm, constrained (limits, posture) else.
 
 :class:`ConstrainedIK` is the general solver (exact task, URDF limits with a margin, posture and
-limit-avoidance objective, exact time derivatives); :class:`PinocchioIK` is the earlier damped
-least squares, kept for comparison.
+limit-avoidance objective, exact time derivatives, joint rates within the URDF velocity
+limits); :class:`PinocchioIK` is the earlier damped least squares, kept for comparison.
 """
 
 from __future__ import annotations

@@ -38,16 +38,19 @@ acceleration exactly); the other rows are the time derivatives of the optimality
 so :math:`(\dot x, \ddot x)` are the time derivatives of the positions (to the accuracy below),
 continuous from sample to sample.
 
-Numerics.  Positions: Newton on :math:`F = 0`, warm-started from the previous sample's
-second-order Taylor step and using the previous sample's :math:`K` (chord Newton), with a
+Numerics.  Positions: on paths of more than a few coarse steps, the solution is followed one
+sample at a time only every ``_COARSE`` = 20 ms; every sample is then finished at once by
+Newton from a quintic Hermite interpolant of the nodes (:mod:`smc_mm.ik.sample_newton`).  The
+sample-by-sample solver (the nodes, short paths, and the fallback when any sample does not
+settle): chord Newton on :math:`F = 0` from a cubic extrapolation of the previous samples with
+a kept inverse of :math:`K` (refreshed when a step does not contract), with a
 fraction-to-boundary rule; it stops when the task residual and the step are below ``tol``
 (default 1e-12 m / rad).  The first sample, and any sample where Newton stalls, first reaches
 the target by damped Gauss-Newton inside the bounds, then polishes by Newton.
-:math:`\partial r / \partial x` and the task part of :math:`\partial_t F` come from Pinocchio's
-Jacobian; the curvature :math:`\partial_x(\tilde J^T \lambda)` and the base part of
-:math:`\partial_t F` by central differences of the Jacobian (step 1e-6, error ~1e-10 relative);
-the acceleration right-hand side by central second differences along the curve above, with
-steps 2 and 1 ms combined by Richardson extrapolation (error ~1e-10 relative).
+:math:`K` and the base part of :math:`\partial_t F` are in closed form from one Jacobian
+(:mod:`smc_mm.ik.curvature`); the rates and accelerations of all samples are solved together
+(:mod:`smc_mm.ik.derivatives`).  The joint rate and acceleration bounds are kept by
+re-weighting the posture (:mod:`smc_mm.ik.rate_limits`).
 
 A target the limited arm cannot reach, or a singular arm, is one :class:`UnreachableError`
 naming the time, the joint(s) at their bounds and the distance left (from a bounded least
