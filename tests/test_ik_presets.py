@@ -1,15 +1,16 @@
-"""The constrained IK on the robot presets (TIAGo, UR5, Panda by name): exact and consistent."""
+"""The constrained IK on every robot preset (TIAGo, UR5, UR10, Panda, Kinova): exact, consistent."""
 
 from __future__ import annotations
 
 import functools
+import warnings
 
 import numpy as np
 import pytest
 
 from smc_mm.ik import IKOptions, joint_bounds
 from smc_mm.reference import joint_reference
-from smc_mm.robot import RobotModel
+from smc_mm.robot import PRESETS, RobotModel
 from smc_mm.trajectories import ArcPath, CirclePath, FigureEightPath, StraightLinePath
 
 DT = 1e-3
@@ -29,6 +30,16 @@ CASES = {
         CirclePath((0.55, 0.0, 0.45), 0.15, 4.0, normal=(1.0, 0.0, 1.0)),
         IKOptions(orientation="initial"),
     ),
+    "ur10": (
+        StraightLinePath(speed=0.1),
+        FigureEightPath((0.7, 0.0, 0.5), 0.2, 0.1, 4.0, normal=(1.0, 1.0, 1.0)),
+        IKOptions(),
+    ),
+    "kinova": (
+        StraightLinePath(speed=0.1),
+        CirclePath((0.5, 0.0, 0.4), 0.1, 4.0, plane="xz"),
+        IKOptions(),
+    ),
 }
 
 
@@ -37,7 +48,14 @@ def _solved(name: str):
     robot = RobotModel.from_name(name)
     base_path, ee_path, options = CASES[name]
     t = np.arange(0.0, 1.0 + DT / 2, DT)
-    return robot, options, joint_reference(robot, t, base_path, ee_path, options=options)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning either
+        return robot, options, joint_reference(robot, t, base_path, ee_path, options=options)
+
+
+def test_every_preset_has_a_case():
+    """Each preset of smc_mm.robot.PRESETS is checked here."""
+    assert sorted(CASES) == sorted(PRESETS)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
