@@ -82,6 +82,7 @@ def test_example_script_runs(name, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
+    assert "Warning" not in proc.stderr, proc.stderr  # issue 14: examples run without warnings
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
     for rel in PROMISED[name]:
         path = out / rel
@@ -109,6 +110,7 @@ def test_example_scenario_runs_and_tracks(name, example_toml_run):
     proc, out = example_toml_run(name, replay)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
+    assert "Warning" not in proc.stderr, proc.stderr  # issue 14: examples run without warnings
     doc = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
     scenario = load_scenario(EXAMPLES / name)
     assert len(doc["cases"]) == max(1, len(scenario.cases))

@@ -43,6 +43,7 @@ def test_robot_example_writes_what_paper_writes(name, short_runs):
     """Exit 0; metrics.json, summary, per case a result, four figures and a mesh replay."""
     proc, out = short_runs[name]
     assert proc.returncode == 0, proc.stderr
+    assert "Warning" not in proc.stderr, proc.stderr  # issue 14: no warnings
     doc = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
     assert (out / "summary.png").is_file()
     for rec in doc["cases"]:
