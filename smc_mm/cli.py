@@ -37,6 +37,7 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-replay", action="store_true", help="do not write HTML replays")
     p.add_argument("--no-figures", action="store_true", help="do not write figures")
+    p.add_argument("--no-report", action="store_true", help="do not write report.html (see README)")
     p.add_argument(
         "--replay-fps",
         type=float,
@@ -113,6 +114,7 @@ def _run_and_report(scenario, args, command: str, extra_fn=None) -> list[dict]:
         replay=not args.no_replay,
         replay_fps=args.replay_fps,
         extra=extra,
+        report=not args.no_report,
     )
     print(
         f"scenario: {scenario.name} ({scenario.source}); errors after t >= {scenario.transient:g} s"

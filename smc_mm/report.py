@@ -7,6 +7,8 @@ Layout of ``OUT``::
     OUT/<case>/result.npz       the SimulationResult (smc-mm replay reads it)
     OUT/<case>/paths.png, torques.png, angles.png, errors.png
     OUT/<case>/replay.html      standalone meshcat replay (unless replay=False)
+    OUT/report.html             every case in one page: replay, time series, tables
+                                (unless report=False; see :mod:`smc_mm.report_html`)
 
 The folder is one transaction (:class:`smc_mm.output_dir.OutputFolder`): everything is written
 in a temporary sibling that replaces ``OUT`` only once complete, so a failure or a signal leaves
@@ -33,7 +35,9 @@ __all__ = [
     "case_record",
     "case_slug",
     "format_table",
+    "scenario_text",
     "table_joints",
+    "write_case_report",
     "write_report",
 ]
 
@@ -178,6 +182,7 @@ def write_report(
     replay_fps: float = 30.0,
     extra: dict | None = None,
     command: str = "report",
+    report: bool = True,
 ) -> list[dict]:
     """Write metrics.json, per-case results, figures and replays; return the case records.
 
@@ -190,6 +195,7 @@ def write_report(
         replay: Write a standalone HTML replay per case.
         replay_fps: Frames per second of simulated time in the replays [1/s].
         extra: More top-level entries for metrics.json (e.g. the paper's claims).
+        report: Write ``report.html`` (:func:`smc_mm.report_html.write_html_report`).
         command: Recorded in the folder's marker file when ``out_dir`` is a path.
 
     Raises:
@@ -202,11 +208,45 @@ def write_report(
     slugs = [case_slug(case, i) for i, (case, _) in enumerate(runs)]
     records = [case_record(case, result, scenario.transient) for case, result in runs]
     with folder as out:
-        _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fps, extra)
+        scenes = _write_files(
+            out, scenario, runs, slugs, records, figures, replay, replay_fps, extra
+        )
+        if report:
+            write_case_report(out / "report.html", scenario, runs, records, scenes)
     return records
 
 
+def scenario_text(scenario: Scenario) -> str:
+    """The scenario file's text (empty when it was not read from a file)."""
+    try:
+        return Path(str(scenario.source)).read_text(encoding="utf-8")
+    except (OSError, ValueError):
+        return ""
+
+
+def write_case_report(path, scenario: Scenario, runs, records, scenes=None) -> Path:
+    """``report.html`` of a run or the paper: every case's replay, series and metrics.
+
+    ``scenes`` are the cases' recorded replays (the ``replay.html`` ones), reused if given.
+    """
+    from .report_html import ReportCase, write_html_report
+
+    scenes = scenes or [None] * len(runs)
+    cases = [
+        ReportCase(rec["label"], result, rec, commands=None if w is None else w.packed_commands())
+        for rec, (_, result), w in zip(records, runs, scenes)
+    ]
+    return write_html_report(
+        path,
+        cases,
+        title=f"smc_mm report: {scenario.name}",
+        scenario_text=scenario_text(scenario),
+    )
+
+
 def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fps, extra):
+    """Write every file but report.html; returns the recorded replays (None without)."""
+    scenes = []
     for slug, rec, (case, result) in zip(slugs, records, runs):
         rec["dir"] = slug
         rec["result_file"] = f"{slug}/result.npz"
@@ -216,11 +256,15 @@ def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fp
 
             paths = save_figures(plot_case(result, title=f"({case.label})"), out / slug)
             rec["figures"] = [f"{slug}/{p.name}" for p in paths]
+        window = None
         if replay:
             from .viewer import write_case_replay
+            from .viewer.html import record_replay
 
-            write_case_replay(result, out / slug / "replay.html", fps=replay_fps)
+            window = record_replay(result, fps=replay_fps)
+            write_case_replay(result, out / slug / "replay.html", fps=replay_fps, window=window)
             rec["replay"] = f"{slug}/replay.html"
+        scenes.append(window)
     if figures:
         from .plotting import plot_summary, save_figures
 
@@ -232,3 +276,4 @@ def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fp
     doc = {"scenario": scenario.describe(), "transient_s": scenario.transient, "cases": records}
     doc.update(extra or {})
     write_text_atomic(out / "metrics.json", strict_json.dumps(doc, indent=2) + "\n")
+    return scenes

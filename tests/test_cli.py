@@ -151,15 +151,14 @@ def test_run_example_scenario(example_toml_run):
 def test_run_in_process_without_figures_or_replays(
     short_scenario, write_scenario, tmp_path, capsys
 ):
-    """main(["run", ...]) returns 0; --no-figures and --no-replay leave only data files.
+    """main(["run", ...]) returns 0; --no-figures, --no-replay, --no-report leave data files.
 
     (and the marker file that says smc_mm wrote the folder, see smc_mm.output_dir)
     """
     path = write_scenario(short_scenario, "short")
     out = tmp_path / "out"
-    assert (
-        main(["run", str(path), "--out", str(out), "--no-figures", "--no-replay", "--quiet"]) == 0
-    )
+    flags = ["--no-figures", "--no-replay", "--no-report", "--quiet"]
+    assert main(["run", str(path), "--out", str(out), *flags]) == 0
     captured = capsys.readouterr()
     assert captured.err == ""
     assert "lambda=50, k=10" in captured.out

@@ -16,6 +16,7 @@ by :mod:`smc_mm.viewer.packages`.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,7 +27,13 @@ from ..errors import ViewerError
 from .backend import require_meshcat
 from .packages import resolve_resource
 
-__all__ = ["RobotVisuals", "VisualShape", "load_robot_visuals", "urdf_visual_shapes"]
+__all__ = [
+    "RobotVisuals",
+    "VisualShape",
+    "load_robot_visuals",
+    "stl_with_normals",
+    "urdf_visual_shapes",
+]
 
 DEFAULT_RGBA = (0.7, 0.7, 0.72, 1.0)
 _CYLINDER_Z_FROM_Y = np.array(
@@ -53,12 +60,39 @@ class VisualShape:
     source: Path | None = None
 
 
+def stl_with_normals(data: bytes) -> bytes:
+    r"""A binary STL whose zero facet normals are replaced by the facets' own normals.
+
+    three.js's STL loader shades with the stored normals; files that store zeros (PR2's arm
+    meshes) render black.  A zero normal of the facet :math:`(v_0, v_1, v_2)` becomes
+    :math:`n = (v_1 - v_0) \times (v_2 - v_0) / \|\cdot\|` (counter-clockwise winding, as the
+    STL format prescribes).  ASCII STL files, and binary ones whose normals are all set, are
+    returned unchanged.
+    """
+    if len(data) < 84:
+        return data
+    n = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+    if len(data) != 84 + 50 * n or n == 0:
+        return data  # ASCII (or not an STL three.js would read as binary): left as it is
+    facet = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    rec = np.frombuffer(data, dtype=facet, count=n, offset=84).copy()
+    zero = np.linalg.norm(rec["n"], axis=1) < 1e-12
+    if not zero.any():
+        return data
+    v = rec["v"][zero].astype(float)
+    cross = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    norm = np.linalg.norm(cross, axis=1, keepdims=True)
+    rec["n"][zero] = np.where(norm > 0, cross / np.where(norm > 0, norm, 1.0), 0.0)
+    return data[:84] + rec.tobytes()
+
+
 def _mesh_geometry(path: Path):
     mg = require_meshcat().geometry
     ext = path.suffix.lower()
     try:
         if ext == ".stl":
-            return mg.StlMeshGeometry.from_file(str(path))
+            # (meshcat 0.3.2's StlMeshGeometry(contents) constructor is broken: use from_stream)
+            return mg.StlMeshGeometry.from_stream(io.BytesIO(stl_with_normals(path.read_bytes())))
         if ext == ".dae":
             return mg.DaeMeshGeometry.from_file(str(path))
         if ext == ".obj":

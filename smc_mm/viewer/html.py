@@ -21,6 +21,8 @@ from .scene import COLORS, ReplayScene, frame_indices
 __all__ = [
     "DEFAULT_FPS",
     "case_title",
+    "record_replay",
+    "replay_page",
     "render_html_replay",
     "write_case_replay",
     "write_html_replay",
@@ -73,10 +75,14 @@ def case_title(result) -> str:
     return "smc_mm replay" + (": " + ", ".join(parts) if parts else "")
 
 
-def render_html_replay(
-    result, fps: float = DEFAULT_FPS, robot=None, autoplay: bool = True, title: str | None = None
-) -> str:
-    """The HTML replay of ``result`` as a string (see :func:`write_html_replay`)."""
+def record_replay(result, fps: float = DEFAULT_FPS, robot=None, autoplay: bool = True):
+    """Record the replay of ``result`` (scene and animation clip) into a fresh recorder.
+
+    Returns:
+        The :class:`~smc_mm.viewer.recorder.SceneRecorder` holding the scene; its
+        :meth:`~smc_mm.viewer.recorder.SceneRecorder.packed_commands` rebuild it in a page
+        (the replay files and ``report.html`` share them).
+    """
     animation = require_meshcat().animation
     frames = frame_indices(result.t, fps)
     vis = recording_visualizer()
@@ -91,8 +97,20 @@ def render_html_replay(
         previous = int(k)
     scene.show(int(frames[0]))
     vis.set_animation(clip, play=autoplay, repetitions=1)
-    title = case_title(result) if title is None else title
-    return vis.window.get_scene(title=title, overlay=_legend(title), style=_STYLE)
+    return vis.window
+
+
+def render_html_replay(
+    result, fps: float = DEFAULT_FPS, robot=None, autoplay: bool = True, title: str | None = None
+) -> str:
+    """The HTML replay of ``result`` as a string (see :func:`write_html_replay`)."""
+    window = record_replay(result, fps=fps, robot=robot, autoplay=autoplay)
+    return replay_page(window, case_title(result) if title is None else title)
+
+
+def replay_page(window, title: str) -> str:
+    """The standalone replay page of a recorded scene (:func:`record_replay`)."""
+    return window.get_scene(title=title, overlay=_legend(title), style=_STYLE)
 
 
 def write_html_replay(
@@ -130,9 +148,15 @@ def write_html_replay(
     return path
 
 
-def write_case_replay(result, path: str | Path, fps: float = DEFAULT_FPS) -> Path:
+def write_case_replay(result, path: str | Path, fps: float = DEFAULT_FPS, window=None) -> Path:
     """Write the HTML replay of one case of ``smc-mm paper`` / ``smc-mm run``.
 
-    Same as :func:`write_html_replay` with the title taken from the result's metadata.
+    Same as :func:`write_html_replay` with the title taken from the result's metadata;
+    ``window`` is a scene already recorded by :func:`record_replay` (recorded here if None).
     """
-    return write_html_replay(result, path, fps=fps, title=case_title(result))
+    if window is None:
+        return write_html_replay(result, path, fps=fps, title=case_title(result))
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(replay_page(window, case_title(result)), encoding="utf-8")
+    return path

@@ -5,8 +5,10 @@ Paths below the viewer's root (``/meshcat``):
 - ``smc_mm/robot/<link>``: the robot's links (see :mod:`smc_mm.viewer.geometry`);
 - ``smc_mm/paths/ee_ref``, ``ee``, ``base``: the end-effector reference path, the actual
   end-effector path and the actual base path, as polylines;
-- ``smc_mm/saturation``: a translucent red sphere around the end effector, shown at the frames
-  where some actuator saturates, :math:`\exists i: |\tau_{cmd,i}| > \tau_{limit,i}`.
+- ``smc_mm/saturation``: a translucent red sphere on the joint at its torque limit, shown at
+  the frames where some actuator saturates, :math:`\exists i: |\tau_{cmd,i}| > \tau_{limit,i}`;
+  when several do, on the one of largest ratio :math:`|\tau_{cmd,i}| / \tau_{limit,i}`
+  (:func:`saturated_joint`).
 """
 
 from __future__ import annotations
@@ -17,13 +19,18 @@ from ..errors import ConfigError, ResultFileError
 from .backend import require_meshcat
 from .geometry import RobotVisuals
 
-__all__ = ["COLORS", "ReplayScene", "frame_indices", "saturation_mask"]
+__all__ = ["COLORS", "ReplayScene", "frame_indices", "saturated_joint", "saturation_mask"]
 
 COLORS = {"ee_ref": 0x2CA02C, "ee": 0xD62728, "base": 0x7B3FB0, "saturation": 0xFF2020}
 """Line and marker colours (0xRRGGBB): green reference, red actual, purple base path."""
 
 MAX_LINE_POINTS = 2000
 SATURATION_RADIUS = 0.07  # [m]
+CAMERA_SAMPLES = 40
+"""Instants of the run whose link positions enter the camera's bounding box."""
+CAMERA_PAD = 0.2  # [m] added around the box: link geometry reaches beyond the link origins
+FOV_DEG = 75.0  # meshcat's default camera: vertical field of view [deg]
+MIN_ASPECT = 0.8  # narrowest width / height of a pane the camera must fill
 
 
 def saturation_mask(result, rtol: float = 1e-9) -> np.ndarray:
@@ -40,6 +47,27 @@ def saturation_mask(result, rtol: float = 1e-9) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         over = np.isfinite(limit) & (tau > limit * (1.0 + rtol))
     return over.any(axis=1)
+
+
+def saturated_joint(result, rtol: float = 1e-9) -> np.ndarray:
+    """Per sample, the coordinate most over its envelope, or -1 where none saturates.
+
+    Returns:
+        Integer array (N,): ``argmax_i |tau_cmd[k, i]| / tau_limit[k, i]`` over the coordinates
+        that saturate at sample k (:func:`saturation_mask`), -1 where none does.
+    """
+    tau = np.abs(np.asarray(result.tau_cmd, dtype=float))
+    limit = np.asarray(result.tau_limit, dtype=float)
+    n = len(result.t)
+    if tau.shape != limit.shape or tau.ndim != 2:
+        return np.full(n, -1, dtype=np.intp)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        over = np.isfinite(limit) & (tau > limit * (1.0 + rtol))
+        ratio = np.where(over, tau / np.where(limit > 0, limit, np.nan), -np.inf)
+    ratio = np.where(over & ~np.isfinite(ratio), np.inf, ratio)  # a zero envelope, exceeded
+    out = np.argmax(ratio, axis=1).astype(np.intp)
+    out[~over.any(axis=1)] = -1
+    return out
 
 
 def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
@@ -115,6 +143,14 @@ class ReplayScene:
         self.root = viewer[prefix]
         self.visuals = RobotVisuals(self.root, self.robot, prefix="robot")
         self.saturated = saturation_mask(result)
+        self.saturated_joint = saturated_joint(result)
+        model = self.robot.model
+        # Pinocchio joint of each velocity index (the coordinate order of tau and tau_limit)
+        self._joint_of_v = np.zeros(model.nv, dtype=np.intp)
+        for j in range(1, model.njoints):
+            idx, nv = model.joints[j].idx_v, model.joints[j].nv
+            self._joint_of_v[idx : idx + nv] = j
+        self._data = model.createData()
         self._shown_saturated: bool | None = None
         paths = self.root["paths"]
         for name, points in (("ee_ref", result.ee_ref), ("ee", result.ee_pos)):
@@ -133,31 +169,63 @@ class ReplayScene:
         """Number of samples N of the result."""
         return len(self.result.t)
 
-    def _ee_pose(self, k: int) -> np.ndarray:
-        """Translation to the end effector at sample k (forward kinematics of q[k])."""
+    def _marker_pose(self, k: int) -> np.ndarray:
+        """Translation to the joint at its limit at sample k (else the end effector)."""
+        import pinocchio as pin
+
         pose = np.eye(4)
-        pose[:3, 3] = self.robot.frame_position(self.result.q[k])
+        i = int(self.saturated_joint[k])
+        if 0 <= i < len(self._joint_of_v):
+            model = self.robot.model
+            pin.forwardKinematics(model, self._data, np.asarray(self.result.q[k], dtype=float))
+            pose[:3, 3] = self._data.oMi[int(self._joint_of_v[i])].translation
+        else:
+            pose[:3, 3] = self.robot.frame_position(self.result.q[k])
         return pose
 
-    def _set_camera(self) -> None:
-        """Centre the view on all paths, seen from the front-left, above (z up, base along +x).
+    def bounding_points(self, samples: int = CAMERA_SAMPLES) -> np.ndarray:
+        """World points the camera must see: the paths and the drawn links over the run.
 
-        meshcat 0.3.2's orbit controls always look at the world origin, so instead of moving
-        the camera's target the drawn content, the grid and the axes are all shifted by
-        ``-centre`` (horizontally); the camera then sits at a fixed offset from the origin.
+        The link origins are taken at ``samples`` instants spread over the run (forward
+        kinematics of q), so a tall robot (PR2, TIAGo, a mounted arm) is framed whole, not only
+        its end-effector path.
         """
         r = self.result
         pts = [np.asarray(r.ee_ref, float), np.asarray(r.ee_pos, float)]
         base = np.asarray(r.base_pose, float)
         if base.ndim == 2 and base.shape[1] >= 2:
             pts.append(np.column_stack([base[:, :2], np.zeros(len(base))]))
-        allp = np.vstack([p for p in pts if p.ndim == 2 and p.shape[1] == 3])
-        allp = allp[np.all(np.isfinite(allp), axis=1)]
+        n = self.n_samples
+        for k in np.unique(np.linspace(0, n - 1, min(samples, n)).round().astype(int)):
+            pts.append(np.array([T[:3, 3] for T in self.visuals.placements(r.q[k]).values()]))
+        allp = np.vstack([p for p in pts if p.ndim == 2 and p.shape[1] == 3 and len(p)])
+        return allp[np.all(np.isfinite(allp), axis=1)]
+
+    def _set_camera(self) -> None:
+        r"""Frame the robot and its paths over the whole run, seen from the front-left, above.
+
+        The box of :meth:`bounding_points`, padded by :data:`CAMERA_PAD`, is centred on the
+        origin: meshcat 0.3.2's orbit controls look at the world origin, so the drawn content,
+        the grid and the axes are all shifted by ``-centre``.  The camera sits at distance
+
+        .. math:: d = r / \sin(\tfrac12 \min(\phi_v, \phi_h))
+
+        from it along a fixed direction, with r the box's half diagonal, :math:`\phi_v = 75`
+        degrees meshcat's vertical field of view and :math:`\phi_h` the horizontal one at
+        the narrowest pane the report uses (aspect :data:`MIN_ASPECT`), so the bounding sphere,
+        hence the box, is inside the view.
+        """
+        allp = self.bounding_points()
         lo, hi = (allp.min(axis=0), allp.max(axis=0)) if len(allp) else (np.zeros(3), np.ones(3))
+        lo, hi = lo - CAMERA_PAD, hi + CAMERA_PAD
         center = 0.5 * (lo + hi)
-        self.offset = np.array([-center[0], -center[1], 0.0])
-        size = max(float(np.linalg.norm(hi - lo)), 1.0)
-        eye = size * np.array([0.2, -0.75, 0.5]) + [0.0, 0.0, center[2]]  # from -y, above
+        self.offset = -center
+        radius = 0.5 * float(np.linalg.norm(hi - lo))
+        half_v = np.radians(FOV_DEG) / 2
+        half = min(half_v, np.arctan(np.tan(half_v) * MIN_ASPECT))
+        direction = np.array([0.2, -0.75, 0.5])
+        eye = radius / np.sin(half) * direction / np.linalg.norm(direction)
+        self.camera_distance = float(np.linalg.norm(eye))
         tf = require_meshcat().transformations
         shift = tf.translation_matrix(self.offset)
         for path in (self.prefix, "/Grid", "/Axes"):
@@ -169,7 +237,7 @@ class ReplayScene:
     def show(self, k: int) -> None:
         """Pose the scene at sample k (live viewers)."""
         self.visuals.display(self.result.q[k])
-        self.root["saturation"].set_transform(self._ee_pose(k))
+        self.root["saturation"].set_transform(self._marker_pose(k))
         sat = bool(self.saturated[k])
         if sat != self._shown_saturated:
             self.root["saturation"].set_property("visible", sat)
@@ -184,7 +252,7 @@ class ReplayScene:
         node = frame[self.prefix]
         self.visuals.keyframe(node, self.result.q[k])
         marker = node["saturation"]
-        marker.set_transform(self._ee_pose(k))
+        marker.set_transform(self._marker_pose(k))
         sat = bool(self.saturated[k])
         if previous is None or sat != bool(self.saturated[previous]):
             marker.set_property("visible", "boolean", sat)
