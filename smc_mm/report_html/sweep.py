@@ -48,6 +48,11 @@ def _plain(v):
     return v
 
 
+def _short(v) -> str:
+    v = _plain(v)
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
 def _heatmaps(df, spec, d, kept_ids) -> list[dict]:
     from ..sweep.analysis import PAPER_CASES, grid_map
 
@@ -135,7 +140,7 @@ def sweep_section(df, spec, kept: list[dict]) -> dict:
                 "_y": _num(y[i]) if _num(y[i]) and y[i] > 0 else None,
                 "_front": bool(front[i]),
                 "_kept": str(row["case_id"]) in kept_ids,
-                "_label": ", ".join(f"{p}={_plain(row[p])}" for p in params),
+                "_label": ", ".join(f"{p}={_short(row[p])}" for p in params),
             }
         )
         for k in ("ee RMS [mm]", "chattering", "margin"):

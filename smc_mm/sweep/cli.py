@@ -46,6 +46,7 @@ def add_sweep_parsers(sub) -> None:
     s.add_argument("--reproducible", action="store_true", help="refuse random draws without a seed")
     s.add_argument("--no-figures", action="store_true", help="do not write figures")
     s.add_argument("--no-replay", action="store_true", help="--case: do not write the HTML replay")
+    s.add_argument("--no-report", action="store_true", help="do not write report.html")
     s.add_argument("--quiet", action="store_true", help="no progress output")
     s.set_defaults(func=_cmd_sweep)
 
@@ -102,6 +103,7 @@ def _cmd_sweep(args) -> int:
         figures=not args.no_figures,
         stream=sys.stderr,
         quiet=args.quiet,
+        report=not args.no_report,
     )
     c = summary["counts"]
     state = "already complete; " if summary.get("already_complete") else ""

@@ -8,6 +8,8 @@ Output folder (complete, or as it was before; see :mod:`.store` for how it is bu
     OUT/summary.json                counts, failure rate, best/worst, spec hash, timings
     OUT/*.png                       heat maps, Pareto front, Monte Carlo distributions
     OUT/cases/<id>/result.npz       full time series of the kept cases (best, worst, named)
+    OUT/report.html                 interactive heat maps, Pareto front, sortable table and
+                                    the kept cases' replays (:mod:`smc_mm.report_html`)
 """
 
 from __future__ import annotations
@@ -90,6 +92,7 @@ def run_sweep(
     figures: bool = True,
     stream=None,
     quiet: bool = False,
+    report: bool = True,
 ) -> dict:
     """Run (or resume) the sweep of ``scenario`` into ``out``; returns the summary.
 
@@ -132,7 +135,7 @@ def run_sweep(
             notes.append(f"{out} lacks {', '.join(lacking)}; rebuilding it from its chunks")
             adopt = final
         return _run(scenario, store, template, sizes, work_marker, adopt, executor, keep,
-                    figures, notes, say, stream, quiet, t_start)  # fmt: skip
+                    figures, notes, say, stream, quiet, t_start, report)  # fmt: skip
     finally:
         store.close()
 
@@ -154,7 +157,7 @@ def _template(scenario: Scenario, digest: str) -> tuple[dict, list[int], bool]:
 
 
 def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, figures, notes,
-         say, stream, quiet, t_start) -> dict:  # fmt: skip
+         say, stream, quiet, t_start, report=True) -> dict:  # fmt: skip
     spec, out, digest = scenario.sweep, store.out, template["hash"]
     folder = OutputFolder(out, "sweep", what="--out", info={"sweep_hash": digest})
     notes += folder.prepare()  # refuses a folder smc_mm did not write, before any work
@@ -199,7 +202,7 @@ def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, f
         with folder as tmp:
             store.copy_into(tmp, len(sizes))
             records = store.records(sizes, cases_of, rules)
-            summary = _assemble(ctx, records, tmp, keep, figures, digest, seed, executor)
+            summary = _assemble(ctx, records, tmp, keep, figures, digest, seed, executor, report)
             summary["timings"] = {
                 "wall_s": time.perf_counter() - t_start,
                 "chunks_s": run_s,
@@ -215,12 +218,12 @@ def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, f
     return summary
 
 
-def _assemble(ctx, records, folder, keep, figures, digest, seed, executor) -> dict:
+def _assemble(ctx, records, folder, keep, figures, digest, seed, executor, report) -> dict:
     spec = ctx.scenario.sweep
     df = build_table(records, spec.names, metric_columns(ctx.coordinates, ctx.joints))
     files = write_table(df, folder)
     best, worst = best_worst(df)
-    kept = []
+    kept, shown = [], []
     for case, outcome in run_full(ctx, keep_indices(keep, spec.n_cases, best, worst)):
         entry = {"case": case.index, "case_id": case.id, "params": case.params}
         if isinstance(outcome, Exception):
@@ -232,6 +235,7 @@ def _assemble(ctx, records, folder, keep, figures, digest, seed, executor) -> di
             flat = flatten_metrics(compute_metrics(outcome, ctx.scenario.transient).to_dict())
             row = df[df["case"] == case.index].iloc[0]
             entry["result_file"] = f"cases/{case.id}/result.npz"
+            shown.append((case, outcome, flat))
             entry["reproduced"] = all(
                 float(row[k]) == v or (v != v and row[k] != row[k]) for k, v in flat.items()
             )
@@ -240,6 +244,10 @@ def _assemble(ctx, records, folder, keep, figures, digest, seed, executor) -> di
         from ..plotting.sweep import save_sweep_figures
 
         files += save_sweep_figures(df, spec, folder, failure_col="status")
+    if report:
+        from .report import write_sweep_report
+
+        files.append(write_sweep_report(folder / "report.html", ctx.scenario, df, kept, shown).name)
     return summarise(
         df,
         spec.names,

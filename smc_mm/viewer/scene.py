@@ -19,7 +19,14 @@ from ..errors import ConfigError, ResultFileError
 from .backend import require_meshcat
 from .geometry import RobotVisuals
 
-__all__ = ["COLORS", "ReplayScene", "frame_indices", "saturated_joint", "saturation_mask"]
+__all__ = [
+    "COLORS",
+    "ReplayScene",
+    "camera_eye",
+    "frame_indices",
+    "saturated_joint",
+    "saturation_mask",
+]
 
 COLORS = {"ee_ref": 0x2CA02C, "ee": 0xD62728, "base": 0x7B3FB0, "saturation": 0xFF2020}
 """Line and marker colours (0xRRGGBB): green reference, red actual, purple base path."""
@@ -47,6 +54,46 @@ def saturation_mask(result, rtol: float = 1e-9) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         over = np.isfinite(limit) & (tau > limit * (1.0 + rtol))
     return over.any(axis=1)
+
+
+CAMERA_DIRECTION = (0.2, -0.75, 0.5)
+"""Where the camera sits as seen from the scene's centre (world frame): front-left, above."""
+
+
+def camera_eye(size, direction=CAMERA_DIRECTION, fov_deg: float = FOV_DEG, aspect=MIN_ASPECT):
+    r"""The closest camera position on a ray from the origin that sees a whole centred box.
+
+    The camera at :math:`d\,u` (:math:`u` the unit ``direction``) looks at the origin with z up:
+    forward :math:`f = -u`, right :math:`r = f \times z / \|\cdot\|`, up :math:`w = r \times f`.
+    A corner :math:`c` of the box is in view when its depth :math:`d - c \cdot u` is positive
+    and :math:`|c \cdot r| \le (d - c \cdot u) \tan\alpha_h`,
+    :math:`|c \cdot w| \le (d - c \cdot u) \tan\alpha_v`, with :math:`\alpha_v` half the
+    vertical field of view and :math:`\tan\alpha_h = a \tan\alpha_v` at aspect ratio a, so
+
+    .. math:: d = \max_c \left(c \cdot u + \max\left(\frac{|c \cdot r|}{\tan\alpha_h},
+              \frac{|c \cdot w|}{\tan\alpha_v}\right)\right) \cdot 1.05.
+
+    Args:
+        size: Edge lengths of the box [m], (3,).
+        direction: The ray (any length), not vertical.
+        fov_deg: Vertical field of view [deg].
+        aspect: Narrowest width / height of the view.
+
+    Returns:
+        The camera position [m], (3,).
+    """
+    u = np.asarray(direction, dtype=float)
+    u = u / np.linalg.norm(u)
+    f = -u
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    w = np.cross(r, f)
+    tan_v = np.tan(np.radians(fov_deg) / 2)
+    tan_h = aspect * tan_v
+    half = 0.5 * np.asarray(size, dtype=float)
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    need = corners @ u + np.maximum(np.abs(corners @ r) / tan_h, np.abs(corners @ w) / tan_v)
+    return 1.05 * float(max(need.max(), 1e-3)) * u
 
 
 def saturated_joint(result, rtol: float = 1e-9) -> np.ndarray:
@@ -206,25 +253,16 @@ class ReplayScene:
 
         The box of :meth:`bounding_points`, padded by :data:`CAMERA_PAD`, is centred on the
         origin: meshcat 0.3.2's orbit controls look at the world origin, so the drawn content,
-        the grid and the axes are all shifted by ``-centre``.  The camera sits at distance
-
-        .. math:: d = r / \sin(\tfrac12 \min(\phi_v, \phi_h))
-
-        from it along a fixed direction, with r the box's half diagonal, :math:`\phi_v = 75`
-        degrees meshcat's vertical field of view and :math:`\phi_h` the horizontal one at
-        the narrowest pane the report uses (aspect :data:`MIN_ASPECT`), so the bounding sphere,
-        hence the box, is inside the view.
+        the grid and the axes are all shifted by ``-centre``.  The camera looks at the origin
+        from :data:`CAMERA_DIRECTION`, as close as :func:`camera_eye` allows with every corner
+        of the box in view.
         """
         allp = self.bounding_points()
         lo, hi = (allp.min(axis=0), allp.max(axis=0)) if len(allp) else (np.zeros(3), np.ones(3))
         lo, hi = lo - CAMERA_PAD, hi + CAMERA_PAD
         center = 0.5 * (lo + hi)
         self.offset = -center
-        radius = 0.5 * float(np.linalg.norm(hi - lo))
-        half_v = np.radians(FOV_DEG) / 2
-        half = min(half_v, np.arctan(np.tan(half_v) * MIN_ASPECT))
-        direction = np.array([0.2, -0.75, 0.5])
-        eye = radius / np.sin(half) * direction / np.linalg.norm(direction)
+        eye = camera_eye(hi - lo, CAMERA_DIRECTION)
         self.camera_distance = float(np.linalg.norm(eye))
         tf = require_meshcat().transformations
         shift = tf.translation_matrix(self.offset)
