@@ -149,3 +149,39 @@ def test_camera_sees_every_corner_of_the_box_and_no_closer():
         )
 
     assert inside(eye) and not inside(0.9 * eye)
+
+
+def test_summary_legend_clears_the_title_and_joints_get_distinct_colours():
+    """summary.png with 12 joints: 12 different bar colours, legend and title do not overlap."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.colors import to_hex
+
+    from smc_mm.plotting.summary import _JOINT_COLORS
+
+    assert len({to_hex(c) for c in _JOINT_COLORS}) == 12
+    from smc_mm.plotting import plot_summary
+
+    names = [f"joint_{i}" for i in range(1, 13)]
+    rng = np.random.default_rng(3)
+    cases = [
+        {
+            "label": f"case {c}",
+            "ee_rms_error_m": 1e-3,
+            "ee_max_error_m": 2e-3,
+            "joint_names": names,
+            "chattering_index": list(rng.uniform(0.1, 1.0, 12)),
+            "saturation_margin": list(rng.uniform(0.0, 1.0, 12)),
+            "saturated_fraction": list(rng.uniform(0.0, 0.1, 12)),
+        }
+        for c in range(2)
+    ]
+    fig = plot_summary(cases)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    legend = fig.legends[0].get_window_extent(renderer)
+    assert not title.overlaps(legend)
+    colours = {to_hex(p.get_facecolor()) for p in fig.legends[0].get_patches()}
+    assert len(colours) == 12

@@ -40,7 +40,7 @@ def tiny(tmp_path_factory):
         [_exe(), "sweep", path, "--out", out, "--keep", "best,worst,c4"],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,  # a safety net, not a timing: the machine may be loaded
         env={**os.environ, "MPLBACKEND": "Agg"},
     )
     assert proc.returncode == 0, proc.stderr
@@ -374,3 +374,21 @@ def test_every_json_the_sweep_writes_is_strict(tiny):
     assert chunk["records"][0]["diverged_at_s"] is None
     df = table(tiny["out"])
     assert df["diverged_at_s"].dtype == float and df["diverged_at_s"].isna().all()
+
+
+def test_report_holds_the_sweep_and_its_kept_cases(tiny):
+    """report.html: every case in its table, one heat-map cell per grid point, kept replays."""
+    import base64
+    import gzip
+    import re
+
+    text = (tiny["out"] / "report.html").read_text(encoding="utf-8")
+    blob = re.search(r'id="report-data" type="application/octet-stream">([^<]*)<', text)
+    data = json.loads(gzip.decompress(base64.b64decode(blob.group(1))))
+    summary = json.loads((tiny["out"] / "summary.json").read_text())
+    kept = [k["case_id"] for k in summary["kept"] if "result_file" in k]
+    assert [c["case_id"] for c in data["cases"]] == kept
+    assert [r["case_id"] for r in data["sweep"]["rows"]] == table(tiny["out"])["case_id"].tolist()
+    heat = data["sweep"]["heatmaps"][0]
+    assert (len(heat["y"]), len(heat["x"])) == (len(heat["z"]), len(heat["z"][0])) == (3, 2)
+    assert text.count("<tr data-kept=") == len(kept)

@@ -24,7 +24,11 @@ from .style import blank_figure, case_label, joint_label
 __all__ = ["plot_summary"]
 
 _REQUIRED = ("ee_rms_error_m", "chattering_index", "saturation_margin")
-_JOINT_COLORS = ("tab:blue", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive")
+_JOINT_COLORS = (
+    "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
+    "#17becf", "#ff7f0e", "#7f7f7f", "#393b79", "#d62728", "#637939",
+)  # fmt: skip
+"""Twelve distinct bar colours: up to 12 joints never share one."""
 
 
 def _per_joint(cases: Sequence[Mapping], key: str) -> np.ndarray:
@@ -192,7 +196,8 @@ def plot_summary(
         ax.grid(axis="y", alpha=0.3)
     handles, names = axes["chatter"].get_legend_handles_labels()
     ncol = min(len(names), 8)  # many joints: the legend wraps instead of running off
-    fig.legend(handles, names, loc="outside upper right", ncol=ncol, frameon=False)
+    # below the panels: a wide legend at the top ran into the figure's title
+    fig.legend(handles, names, loc="outside lower center", ncol=ncol, frameon=False)
 
     if results:
         _torque_panel(axes["torque"], results, labels, window)

@@ -62,7 +62,7 @@ def _heatmaps(df, spec, d, kept_ids) -> list[dict]:
     xa, ya = numeric[0], numeric[1]
     xs, ys = np.array(xa.values, float), np.array(ya.values, float)
     px, py = df[xa.name].to_numpy(float), df[ya.name].to_numpy(float)
-    xl, yl = [f"{v:g}" for v in xs], [f"{v:g}" for v in ys]
+    xl, yl = [f"{v:.4g}" for v in xs], [f"{v:.4g}" for v in ys]
     ids = df["case_id"].astype(str).to_numpy()
     kept = {}
     for r, yv in enumerate(ys):
@@ -75,8 +75,8 @@ def _heatmaps(df, spec, d, kept_ids) -> list[dict]:
         for lam, k in PAPER_CASES:
             x, y = (lam, k) if xa.name == "lambda" else (k, lam)
             if x in xs and y in ys:
-                marks["x"].append(f"{x:g}")
-                marks["y"].append(f"{y:g}")
+                marks["x"].append(f"{x:.4g}")
+                marks["y"].append(f"{y:.4g}")
                 marks["text"].append(f"paper ({lam:g}, {k:g})")
     out = []
     for key, title, unit, scale in _PANELS:
