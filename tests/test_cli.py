@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -23,10 +24,18 @@ PER_JOINT = ("chattering_index", "saturation_margin", "saturated_fraction")
 def paper(cli, tmp_path_factory):
     """`smc-mm paper --out DIR`, run once for this module: (process, DIR, metrics.json)."""
     out = tmp_path_factory.mktemp("paper") / "out"
-    proc = cli("paper", "--out", out)
+    proc = cli("paper", "--out", out, timeout=300)  # a safety net for a loaded machine
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
     return proc, out, doc
+
+
+def test_paper_report_is_one_small_self_contained_file(paper):
+    """report.html is at most 5 MB and loads nothing from outside (no src= or href= links)."""
+    path = paper[1] / "report.html"
+    text = path.read_text(encoding="utf-8")
+    assert path.stat().st_size <= 5e6
+    assert not re.search(r"<(script|img|iframe)[^>]*\ssrc=|<link[^>]*\shref=", text)
 
 
 @pytest.fixture(scope="module")

@@ -185,3 +185,18 @@ def test_pr2_meshes_are_not_black(page):
     robot = img[_robot_mask(img)].astype(int)
     black = robot.max(axis=1) < 45
     assert len(robot) > 2000 and black.mean() < 0.08
+
+
+def test_follow_the_base_moves_the_camera_with_it(page):
+    """With "follow the base" on, the camera and its target move by the base's displacement."""
+    _select(page, 0)  # the paper robot drives along world x at 0.1 m/s
+    _slide(page, 0.0)
+    page.check("#follow")
+    next_frames(page, 3)
+    cam = "() => [viewer.camera.position.x, viewer.controls.target.x]"
+    before = page.evaluate(cam)
+    _slide(page, 0.8)
+    after = page.evaluate(cam)
+    page.uncheck("#follow")
+    # world x is the camera parent's local x (meshcat's "rotated" frame: x, z, -y)
+    assert np.allclose(np.subtract(after, before), 0.08, atol=0.01)
