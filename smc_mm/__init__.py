@@ -24,7 +24,8 @@ Layers, each importing only those below it:
    chunked resumable store, executors, ``smc-mm payload``; like ``report`` it draws its
    figures through :mod:`~smc_mm.plotting`, imported when they are written);
 5. display: :mod:`~smc_mm.plotting` (matplotlib), :mod:`~smc_mm.viewer` (meshcat),
-   :mod:`~smc_mm.cli`.
+   :mod:`~smc_mm.report_html` (``report.html``: the viewer's recorded scenes and plotly plots
+   in one page, written by ``report`` and ``sweep``), :mod:`~smc_mm.cli`.
 """
 
 from __future__ import annotations
