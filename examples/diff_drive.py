@@ -51,7 +51,7 @@ result = simulate(robot, controller, reference, limits, config, q0, v0)
 
 # 5. Errors like the holonomic runs', the no-slip check, figures, result and HTML replay.
 m = compute_metrics(result, transient=1.0)
-err = dict(zip(m.coordinate_names, m.joint_max_error))
+err = dict(zip(m.coordinate_names, m.coordinate_max_error))
 print(
     f"ee RMS {1e3 * m.ee_rms_error_m:.4f} mm; max base error x {err['base_x']:.2e} m, "
     f"y {err['base_y']:.2e} m, yaw {err['base_yaw']:.2e} rad"

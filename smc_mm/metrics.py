@@ -4,7 +4,15 @@ All are computed from a :class:`~smc_mm.result.SimulationResult` (plain numpy).
 
 - **End-effector error** [m]: RMS and maximum of :math:`\|p_{ee} - p_{ee,d}\|` over the
   samples with :math:`t \ge t_{tr}` (the transient window, default 1 s).
-- **Joint errors**: RMS and maximum of :math:`|z_i - z_{d,i}|` over the same window.
+- **Orientation error** [rad], when the scenario holds an orientation (``[ik] orientation``
+  not ``"none"``): RMS and maximum over the same window of the rotation angle
+  :math:`\theta = \|\log(R_d^T R)\| = \mathrm{atan2}(\|\mathrm{vee}(E - E^T)\|/2,\;
+  (\mathrm{tr}\,E - 1)/2)`, :math:`E = R_d^T R`, of the end-effector frame against the held
+  world orientation :math:`R_d` (the reference's first sample for ``"initial"``, the given
+  roll-pitch-yaw otherwise); ``None`` when no orientation is held.
+- **Joint errors**: RMS and maximum of :math:`|z_i - z_{d,i}|` over the same window, per arm
+  joint (``joint_rms_error``) and per tracked coordinate, base included
+  (``coordinate_rms_error``).
 - **Chattering index** of arm joint :math:`i` [-]: the total variation of the applied torque
   per second, in units of the joint's stall torque :math:`K_{i1}`,
 
@@ -18,7 +26,12 @@ All are computed from a :class:`~smc_mm.result.SimulationResult` (plain numpy).
   \bar\tau_{i,k})` over the run (0 when the envelope is zero); 1 means never loaded,
   0 means at the limit at some instant.
 - **Saturated fraction** [-]: share of control steps with :math:`|\tau^{cmd}_i| > \bar\tau_i`.
-- **Control effort** [N m]: RMS of the applied torque per coordinate over the run.
+- **Control effort** [N m]: RMS of the applied torque over the run, per joint and per
+  coordinate.
+- **URDF effort** [s]: time the applied torque spent above the URDF's effort limit
+  :math:`E_i`, :math:`T_c \cdot \#\{k : |\tau_{i,k}| > E_i\}`, and the peak ratio
+  :math:`\max_k |\tau_{i,k}| / E_i` (0 without a limit).  Flagged even when an
+  ``[actuators]`` override lets the actuator deliver it.
 - **Velocity limit** [s]: time the joint spent above its URDF velocity limit :math:`V_i`,
   :math:`T_c \cdot \#\{k : |\dot q_{i,k}| > V_i\}` over the run, and the peak ratio
   :math:`\max_k |\dot q_{i,k}| / V_i` (0 without a limit).
@@ -28,7 +41,10 @@ All are computed from a :class:`~smc_mm.result.SimulationResult` (plain numpy).
 
 The URDF limits come from ``result.metadata["joint_limits"]`` (written by
 :func:`~smc_mm.simulator.simulate`; a result without them counts as unlimited).  Lists are
-parallel to ``joint_names``; ``by_joint`` repeats every per-joint number keyed by joint name.
+parallel to the names list written just before them: ``joint_names`` (the arm joints; a
+diff-drive base's wheels included) or ``coordinate_names`` (every tracked coordinate, base
+included, for the ``coordinate_*`` lists); ``by_joint`` repeats every per-joint number keyed
+by joint name.
 """
 
 from __future__ import annotations
@@ -42,22 +58,31 @@ from ._validate import check_instance, check_real
 from .errors import ConfigError
 from .result import SimulationResult
 
-__all__ = ["TrackingMetrics", "compute_metrics", "limit_violations"]
+__all__ = [
+    "TrackingMetrics",
+    "compute_metrics",
+    "held_orientation",
+    "limit_violations",
+    "orientation_errors",
+    "rotation_angle",
+]
 
 
 @dataclass(frozen=True)
 class TrackingMetrics:
     """Summary numbers of one run.
 
-    Lists are per arm joint (``joint_names``), except ``joint_rms_error`` and
-    ``joint_max_error``, which are per tracked coordinate (``coordinate_names``, base included).
+    The lists after ``joint_names`` are per arm joint, those after ``coordinate_names`` per
+    tracked coordinate (base included); ``orientation_*`` are ``None`` when no orientation is
+    held.
     """
 
     transient: float
     ee_rms_error_m: float
     ee_max_error_m: float
+    orientation_rms_error_rad: float | None
+    orientation_max_error_rad: float | None
     joint_names: list[str]
-    coordinate_names: list[str]
     joint_rms_error: list[float]
     joint_max_error: list[float]
     chattering_index: list[float]
@@ -65,11 +90,18 @@ class TrackingMetrics:
     saturation_margin: list[float]
     saturated_fraction: list[float]
     control_effort_rms: list[float]
-    velocity_limit: list[float | None] = field(default_factory=list)
-    time_above_velocity_limit_s: list[float] = field(default_factory=list)
-    peak_speed_ratio: list[float] = field(default_factory=list)
-    position_limit_excursion: list[float] = field(default_factory=list)
-    time_outside_position_limits_s: list[float] = field(default_factory=list)
+    velocity_limit: list[float | None]
+    time_above_velocity_limit_s: list[float]
+    peak_speed_ratio: list[float]
+    position_limit_excursion: list[float]
+    time_outside_position_limits_s: list[float]
+    effort_limit: list[float | None]
+    time_above_effort_s: list[float]
+    peak_effort_ratio: list[float]
+    coordinate_names: list[str]
+    coordinate_rms_error: list[float]
+    coordinate_max_error: list[float]
+    coordinate_effort_rms: list[float]
     by_joint: dict[str, dict] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -77,7 +109,7 @@ class TrackingMetrics:
         return asdict(self)
 
     def limit_violations(self) -> list[str]:
-        """One short line per joint that left its URDF position range or exceeded its speed."""
+        """One short line per joint that left its URDF position range, speed or effort."""
         return limit_violations(self.to_dict())
 
 
@@ -88,6 +120,7 @@ def limit_violations(record: Mapping) -> list[str]:
     for j, name in enumerate(names):
         above = (record.get("time_above_velocity_limit_s") or [0.0] * len(names))[j]
         outside = (record.get("time_outside_position_limits_s") or [0.0] * len(names))[j]
+        strained = (record.get("time_above_effort_s") or [0.0] * len(names))[j]
         if above > 0:
             out.append(
                 f"{name} above its velocity limit {record['velocity_limit'][j]:g} for "
@@ -98,23 +131,76 @@ def limit_violations(record: Mapping) -> list[str]:
                 f"{name} outside its position limits by up to "
                 f"{record['position_limit_excursion'][j]:.3g} for {outside:.3f} s"
             )
+        if strained > 0:
+            out.append(
+                f"{name} above its URDF effort {record['effort_limit'][j]:g} for "
+                f"{strained:.3f} s (peak {record['peak_effort_ratio'][j]:.2f} x)"
+            )
     return out
 
 
 def _limits(result: SimulationResult, names: list[str]) -> tuple[np.ndarray, ...]:
-    """(lower, upper, velocity) per named joint from the result's metadata (inf when absent)."""
+    """(lower, upper, velocity, effort) per named joint from the metadata (inf when absent)."""
     meta = result.metadata.get("joint_limits") or {}
-    out = np.empty((3, len(names)))
+    out = np.empty((4, len(names)))
     for j, name in enumerate(names):
         entry = meta.get(name) or {}
         for row, key, none in (
             (0, "lower", -np.inf),
             (1, "upper", np.inf),
             (2, "velocity", np.inf),
+            (3, "effort", np.inf),
         ):
             x = entry.get(key)
             out[row, j] = none if x is None else float(x)
-    return out[0], out[1], out[2]
+    return out[0], out[1], out[2], out[3]
+
+
+def rotation_angle(R_ref: np.ndarray, R: np.ndarray) -> np.ndarray:
+    r"""Angle [rad] of the rotation :math:`E = R_{ref}^T R` for stacks of matrices (N, 3, 3).
+
+    :math:`\theta = \mathrm{atan2}(\|\mathrm{vee}(E - E^T)\| / 2, (\mathrm{tr} E - 1) / 2)`,
+    in [0, pi], accurate near 0 and near pi (unlike :math:`\arccos`).
+    """
+    E = np.einsum("...ji,...jk->...ik", R_ref, R)
+    w = np.stack(
+        [E[..., 2, 1] - E[..., 1, 2], E[..., 0, 2] - E[..., 2, 0], E[..., 1, 0] - E[..., 0, 1]],
+        axis=-1,
+    )
+    cos = (np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0
+    return np.arctan2(np.linalg.norm(w, axis=-1) / 2.0, cos)
+
+
+def held_orientation(result: SimulationResult) -> str | list | None:
+    """The ``[ik] orientation`` the run's scenario held (``"initial"`` or [roll, pitch, yaw]).
+
+    ``None`` when the metadata says none is held (or holds no scenario).
+    """
+    scenario = result.metadata.get("scenario") or {}
+    held = (scenario.get("ik") or {}).get("orientation", "none")
+    return None if held in (None, "none") else held
+
+
+def orientation_errors(result: SimulationResult) -> np.ndarray | None:
+    """Rotation angle [rad] per sample of the end effector against the held orientation.
+
+    ``None`` when no orientation is held (:func:`held_orientation`).  The robot is rebuilt
+    from the metadata (:meth:`~smc_mm.result.SimulationResult.rebuild_robot`) for its frame's
+    rotations.
+    """
+    held = held_orientation(result)
+    if held is None:
+        return None
+    import pinocchio as pin
+
+    robot = result.rebuild_robot()
+    R = robot.frame_rotations(result.q)
+    if held == "initial":
+        q_ref0 = robot.coords.configuration(np.asarray(result.z_ref)[:1])
+        R_ref = robot.frame_rotations(q_ref0)[0]
+    else:
+        R_ref = pin.rpy.rpyToMatrix(*[float(x) for x in held])
+    return rotation_angle(np.broadcast_to(R_ref, R.shape), R)
 
 
 def _sample_period(t: np.ndarray) -> float:
@@ -174,7 +260,7 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
     saturated = np.mean(np.abs(commanded) > limit, axis=0)
     effort = np.sqrt(np.mean(result.tau_applied**2, axis=0))
 
-    lower, upper, vlim = _limits(result, names)
+    lower, upper, vlim, elim = _limits(result, names)
     dt = _sample_period(t)
     speed = np.abs(np.asarray(result.v)[:, arm])
     position = np.asarray(result.z)[:, arm]
@@ -183,12 +269,18 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
         peak_ratio = np.where(np.isfinite(vlim), np.max(speed, axis=0, initial=0.0) / vlim, 0.0)
     beyond = np.maximum(np.maximum(lower - position, position - upper), 0.0)
     outside = beyond > 0
+    load = np.abs(applied)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        effort_ratio = np.where(np.isfinite(elim), np.max(load, axis=0, initial=0.0) / elim, 0.0)
     per_joint = {
         "velocity_limit": [float(x) if np.isfinite(x) else None for x in vlim],
         "time_above_velocity_limit_s": (above.sum(axis=0) * dt).tolist(),
         "peak_speed_ratio": peak_ratio.tolist(),
         "position_limit_excursion": np.max(beyond, axis=0, initial=0.0).tolist(),
         "time_outside_position_limits_s": (outside.sum(axis=0) * dt).tolist(),
+        "effort_limit": [float(x) if np.isfinite(x) else None for x in elim],
+        "time_above_effort_s": ((load > elim).sum(axis=0) * dt).tolist(),
+        "peak_effort_ratio": effort_ratio.tolist(),
     }
     named = {
         "rms_error": np.sqrt(np.mean(e[:, arm] ** 2, axis=0)).tolist(),
@@ -201,19 +293,27 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
         **per_joint,
     }
     by_joint = {n: {key: vals[j] for key, vals in named.items()} for j, n in enumerate(names)}
+    angle = orientation_errors(result)
+    if angle is not None:
+        angle = angle[window]
     return TrackingMetrics(
         transient=float(transient),
         ee_rms_error_m=float(np.sqrt(np.mean(ee_err**2))),
         ee_max_error_m=float(np.max(ee_err)),
+        orientation_rms_error_rad=None if angle is None else float(np.sqrt(np.mean(angle**2))),
+        orientation_max_error_rad=None if angle is None else float(np.max(angle)),
         joint_names=names,
-        coordinate_names=list(result.coordinate_names),
-        joint_rms_error=np.sqrt(np.mean(e**2, axis=0)).tolist(),
-        joint_max_error=np.max(e, axis=0).tolist(),
+        joint_rms_error=named["rms_error"],
+        joint_max_error=named["max_error"],
         chattering_index=chat.tolist(),
         chattering_index_steady=chat_steady.tolist(),
-        saturation_margin=np.clip(margin, 0.0, 1.0).tolist(),
+        saturation_margin=named["saturation_margin"],
         saturated_fraction=saturated.tolist(),
-        control_effort_rms=effort.tolist(),
+        control_effort_rms=named["control_effort_rms"],
         **per_joint,
+        coordinate_names=list(result.coordinate_names),
+        coordinate_rms_error=np.sqrt(np.mean(e**2, axis=0)).tolist(),
+        coordinate_max_error=np.max(e, axis=0).tolist(),
+        coordinate_effort_rms=effort.tolist(),
         by_joint=by_joint,
     )

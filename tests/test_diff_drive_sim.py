@@ -171,9 +171,9 @@ def test_paper_scenario_tracks_on_the_diff_drive_base(paper_run):
     assert m.ee_rms_error_m < 1e-3
     names = m.coordinate_names
     for name, tol in (("base_x", 1e-3), ("base_y", 1e-3), ("base_yaw", 1e-3)):
-        assert m.joint_max_error[names.index(name)] < tol
+        assert m.coordinate_max_error[names.index(name)] < tol
     for name in ("joint_1", "joint_2"):
-        assert m.joint_max_error[names.index(name)] < 1e-3
+        assert m.coordinate_max_error[names.index(name)] < 1e-3
     assert np.ptp(paper_run.base_pose[:, 1]) > 0.29  # the S really bends the base path
 
 

@@ -65,7 +65,15 @@ def test_limits_are_the_urdf_numbers_in_coordinate_order(small):
     np.testing.assert_array_equal(lim.effort, [inf, inf, inf, 20.0, 5.0, 100.0, inf])
     with pytest.raises(ValueError):
         lim.lower[3] = 0.0  # frozen data: the arrays are read-only too
-    assert lim.describe()["bare"] == {"lower": -2.0, "upper": 2.0, "velocity": None, "effort": None}
+    assert lim.describe()["bare"] == {
+        "lower": -2.0,
+        "upper": 2.0,
+        "velocity": None,
+        "effort": None,
+        "unit": "rad",
+    }
+    units = [lim.describe()[n]["unit"] for n in lim.names]
+    assert units == ["m", "m", "rad", "rad", "rad", "m", "rad"]  # "slide" is prismatic
 
 
 def test_panda_limits_match_its_urdf_text():

@@ -157,9 +157,12 @@ def test_joint_errors_wrap_angles():
     m = compute_metrics(make_result(z_offset=z_off), transient=1.0)
     assert m.coordinate_names == list(NAMES)
     np.testing.assert_allclose(
-        m.joint_rms_error, [0.0, 0.0, 0.1, 0.02, 0.03 * math.sqrt(501 / 1001)], atol=1e-12
+        m.coordinate_rms_error, [0.0, 0.0, 0.1, 0.02, 0.03 * math.sqrt(501 / 1001)], atol=1e-12
     )
-    np.testing.assert_allclose(m.joint_max_error, [0.0, 0.0, 0.1, 0.02, 0.03], atol=1e-12)
+    np.testing.assert_allclose(m.coordinate_max_error, [0.0, 0.0, 0.1, 0.02, 0.03], atol=1e-12)
+    # The per-joint lists follow joint_names (the arm), like every list beside them.
+    assert m.joint_names == ["joint_1", "joint_2"]
+    np.testing.assert_allclose(m.joint_max_error, [0.02, 0.03], atol=1e-12)
 
 
 def test_control_effort_is_rms_of_applied_torque():
@@ -168,7 +171,8 @@ def test_control_effort_is_rms_of_applied_torque():
     tau[:, 0] = 2.0
     tau[:, 3] = square_wave(5.0, 7)
     m = compute_metrics(make_result(tau_applied=tau), transient=1.0)
-    np.testing.assert_allclose(m.control_effort_rms, [2.0, 0.0, 0.0, 5.0, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(m.coordinate_effort_rms, [2.0, 0.0, 0.0, 5.0, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(m.control_effort_rms, [5.0, 0.0], rtol=1e-12)
 
 
 def test_metrics_are_plain_json():

@@ -60,7 +60,7 @@ def test_table_has_one_row_per_case_with_parameters_and_every_metric(tiny):
         assert col in df.columns
     for name in ("joint_1", "joint_2"):
         assert f"chattering_index.{name}" in df and f"saturation_margin.{name}" in df
-    assert "joint_rms_error.base_x" in df and "control_effort_rms.base_yaw" in df
+    assert "coordinate_rms_error.base_x" in df and "coordinate_effort_rms.base_yaw" in df
     metrics = [c for c in df.columns if df[c].dtype == float]
     assert np.array_equal(
         df[metrics].to_numpy(), csv[metrics].to_numpy(dtype=float), equal_nan=True
@@ -80,7 +80,8 @@ def test_kept_case_metrics_equal_its_row_bit_for_bit(tiny):
         flat = flatten_metrics(compute_metrics(res, 0.1).to_dict())
         assert len(flat) > 20
         for k, v in flat.items():
-            assert df.loc[cid, k] == v, (cid, k)
+            both_nan = v != v and df.loc[cid, k] != df.loc[cid, k]  # no orientation held
+            assert df.loc[cid, k] == v or both_nan, (cid, k)
         # one independent anchor: the ee RMS after the 0.1 s transient, from the stored arrays
         err = np.linalg.norm(res.ee_pos - res.ee_ref, axis=1)[res.t >= 0.1 - 1e-12]
         assert abs(df.loc[cid, "ee_rms_error_m"] - np.sqrt(np.mean(err**2))) <= 1e-12
@@ -116,7 +117,7 @@ def test_case_rerun_alone_reproduces_its_row(tiny, tmp_path, cli):
     flat = flatten_metrics({k: v for k, v in rec.items() if k in fields})
     assert len(flat) > 20
     for k, v in flat.items():
-        assert row[k] == v, k
+        assert row[k] == v or (v != v and row[k] != row[k]), k  # NaN: no orientation held
     assert (tmp_path / "one" / rec["result_file"]).is_file()
 
 

@@ -8,8 +8,8 @@ r"""Figures of one simulation run, after the paper's Figs. 5-16.
   :math:`|s_i| = |\dot e_i + \lambda e_i|` on log scales.
 
 Each takes a :class:`~smc_mm.result.SimulationResult` (and optionally the axes or figure to draw
-into) and returns the figure; none calls ``show()``.  Arm joints are taken to be revolute
-(angles [rad], torques [N m]).
+into) and returns the figure; none calls ``show()``.  A joint is drawn in rad and N m unless
+``metadata["joint_limits"]`` gives its unit as ``"m"`` (a prismatic joint: m and N).
 
 Many joints stay readable: up to 4 panels stack in one column as for the paper's arm; more fill
 a grid of up to 3 columns and 4 rows, so no figure exceeds about 15 x 9 in; beyond
@@ -86,6 +86,27 @@ def panel_pages(n: int, per_page: int = PANELS_PER_PAGE) -> list[range]:
     size, extra = divmod(n, pages)  # the first ``extra`` pages take one panel more
     starts = [p * size + min(p, extra) for p in range(pages + 1)]
     return [range(a, b) for a, b in zip(starts, starts[1:])]
+
+
+def _linear(result, i: int) -> bool:
+    """True when coordinate i is in metres (a prismatic joint, per the limits' metadata)."""
+    names = tuple(result.coordinate_names)
+    limits = result.metadata.get("joint_limits") if isinstance(result.metadata, dict) else None
+    if i >= len(names) or not isinstance(limits, dict):
+        return False
+    entry = limits.get(names[i])
+    return isinstance(entry, dict) and entry.get("unit") == "m"
+
+
+def _wheel_index(result) -> list[int]:
+    """Coordinate indices of a diff-drive base's wheels (from the robot's base options)."""
+    robot = result.metadata.get("robot") if isinstance(result.metadata, dict) else None
+    options = robot.get("base_options") if isinstance(robot, dict) else None
+    if not isinstance(options, dict):
+        return []
+    names = list(result.coordinate_names)
+    wheels = [v for k, v in options.items() if k.endswith("_wheel_joint")]
+    return [names.index(w) for w in wheels if w in names]
 
 
 def _has_moving_base(result) -> bool:
@@ -235,7 +256,8 @@ def plot_torques(result, fig=None, *, title: str | None = None, joints=None):
         if differs and span > 0 and np.nanmax(np.abs(cmd)) > 1.15 * span:
             ax.set_ylim(-1.15 * span, 1.15 * span)
             clipped = True
-        ax.set_ylabel(f"{_name(result, j)}\ntorque [N m]")
+        what = "force [N]" if _linear(result, j) else "torque [N m]"
+        ax.set_ylabel(f"{_name(result, j)}\n{what}")
         ax.grid(alpha=0.3)
     handles, labels = _unique_legend(panels)
     if clipped:
@@ -264,10 +286,10 @@ def plot_angles(result, fig=None, *, title: str | None = None, rows=None):
     if rows is not None:
         panels = [panels[i] for i in rows]
     fig, axes = _grid_figure(fig, len(panels), 2.0)
-    for ax, (name, actual, ref) in zip(axes, panels):
+    for ax, (name, actual, ref, unit) in zip(axes, panels):
         ax.plot(t, actual, color=_EE_COLOR, label="actual", gid="actual", **ACTUAL)
         ax.plot(t, ref, label="reference", gid="reference", **REFERENCE)
-        ax.set_ylabel(f"{name}\nangle [rad]")
+        ax.set_ylabel(f"{name}\n{'position [m]' if unit == 'm' else 'angle [rad]'}")
         ax.grid(alpha=0.3)
     handles, labels = _unique_legend(axes)
     fig.legend(handles, labels, loc="outside lower center", ncol=2, frameon=False)
@@ -275,27 +297,31 @@ def plot_angles(result, fig=None, *, title: str | None = None, rows=None):
     return fig
 
 
-def _angle_rows(result) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(label, actual, reference) of the heading (moving base) and each arm joint."""
+def _angle_rows(result) -> list[tuple[str, np.ndarray, np.ndarray, str]]:
+    """(label, actual, reference, unit) of the heading (moving base) and each arm joint."""
     arm = _arm_index(result)
     ang = _angular_mask(result)
-    rows: list[tuple[str, np.ndarray, np.ndarray]] = []
+    rows: list[tuple[str, np.ndarray, np.ndarray, str]] = []
     if _has_moving_base(result):
-        rows.append(("base heading", *_continuous(result.base_pose[:, 2], result.base_ref[:, 2])))
+        heading = _continuous(result.base_pose[:, 2], result.base_ref[:, 2])
+        rows.append(("base heading", *heading, "rad"))
     for j in arm:
         a, r = np.asarray(result.z)[:, j], np.asarray(result.z_ref)[:, j]
         if ang[j]:
             a, r = _continuous(a, r)
-        rows.append((_name(result, j), a, r))
+        rows.append((_name(result, j), a, r, "m" if _linear(result, j) else "rad"))
     return rows
 
 
 def plot_errors(result, fig=None, *, title: str | None = None):
     r"""End-effector error :math:`\|p - p_{ref}\|` [m] and sliding variables :math:`|s_i|` (log).
 
-    Rows: the end-effector error norm; :math:`|s_i|` of the arm joints [rad/s]; and, for a
-    moving base, :math:`|s_i|` of the base coordinates [m/s for x, y; rad/s for yaw].  A
-    controller without sliding variables (``s`` all NaN) gets a note instead of curves.
+    Rows: the end-effector error norm; :math:`|s_i|` of the arm joints [rad/s, m/s for a
+    prismatic joint]; the wheel-rate errors :math:`|\dot q_w - \dot q_{w,d}|` [rad/s] of a
+    diff-drive base; and, for a moving base, :math:`|s_i|` of the base coordinates [m/s for x,
+    y; rad/s for yaw], or their pose errors :math:`|z_i - z_{d,i}|` [m, rad] where they have no
+    sliding variable (a diff-drive base, steered through its wheels).  Arm joints of a
+    controller without sliding variables (``s`` all NaN) get a note instead of curves.
 
     Args:
         result: The run.
@@ -307,18 +333,27 @@ def plot_errors(result, fig=None, *, title: str | None = None):
     t = np.asarray(result.t)
     s = np.asarray(result.s, dtype=float)
     base = [i for i in range(s.shape[1]) if i not in set(arm.tolist())]
-    groups = [("arm |s| [rad/s]", list(arm))]
+    wheels = _wheel_index(result)
+    joints = [i for i in arm.tolist() if i not in wheels]
+    units = "rad/s, m/s" if any(_linear(result, i) for i in joints) else "rad/s"
+    groups = [(f"arm |s| [{units}]", joints, np.abs(s))] if joints else []
+    if wheels:
+        rate_error = np.abs(np.asarray(result.zd) - np.asarray(result.zd_ref))
+        groups.append(("wheel rate\nerror [rad/s]", wheels, rate_error))
     if base and _has_moving_base(result):
-        groups.append(("base |s| [m/s, rad/s]", base))
+        if np.isfinite(s[:, base]).any():
+            groups.append(("base |s| [m/s, rad/s]", base, np.abs(s)))
+        else:
+            groups.append(("base pose\nerror [m, rad]", base, np.abs(result.error)))
     fig, axes = new_figure(fig, 1 + len(groups), 1, figsize=(7.5, 7.0), sharex=True)
     ax = axes[0, 0]
     ax.semilogy(t, np.asarray(result.ee_error), color=_EE_COLOR, gid="ee_error", linewidth=1.2)
     _floor_log_axis(ax, result.ee_error)
     ax.set_ylabel("end-effector\nerror [m]")
     ax.grid(alpha=0.3)
-    for row, (ylabel, idx) in enumerate(groups, start=1):
+    for row, (ylabel, idx, values) in enumerate(groups, start=1):
         ax = axes[row, 0]
-        if not np.isfinite(s[:, idx]).any():
+        if not np.isfinite(values[:, idx]).any():
             ax.text(
                 0.5,
                 0.5,
@@ -331,8 +366,8 @@ def plot_errors(result, fig=None, *, title: str | None = None):
             ax.set_yticks([])
         else:
             for i in idx:
-                ax.semilogy(t, np.abs(s[:, i]), linewidth=1.0, label=_name(result, i), gid=f"s{i}")
-            _floor_log_axis(ax, s[:, idx])
+                ax.semilogy(t, values[:, i], linewidth=1.0, label=_name(result, i), gid=f"s{i}")
+            _floor_log_axis(ax, values[:, idx])
             ax.grid(alpha=0.3)
             ncol = -(-len(idx) // 10)  # at most 10 names per legend column
             ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False, ncol=ncol)

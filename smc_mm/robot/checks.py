@@ -310,6 +310,7 @@ _METHOD_ARGS = {
     "forward_dynamics": (("q", "nq"), ("v", "nv"), ("tau", "nv")),
     "frame_position": (("q", "nq"),),
     "frame_positions": (("qs", "N,nq"),),
+    "frame_rotations": (("qs", "N,nq"),),
     "frame_velocity": (("q", "nq"), ("v", "nv")),
     "frame_acceleration": (("q", "nq"), ("v", "nv"), ("a", "nv")),
     "frame_jacobian": (("q", "nq"),),
@@ -363,7 +364,7 @@ def guard_arguments(cls):
         sig = inspect.signature(fn)
 
         def make(fn=fn, method=method, sig=sig):
-            batch = method == "frame_positions"
+            batch = method in ("frame_positions", "frame_rotations")
 
             @functools.wraps(fn)
             def guarded(self, *args, **kwargs):

@@ -27,6 +27,7 @@ from ..errors import ConfigError
 
 __all__ = ["JointLimits", "joint_limits"]
 
+_PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
 _HUGE = 1.0e300  # Pinocchio's "no limit" is numeric_limits<double>::max()
 
 
@@ -40,6 +41,8 @@ class JointLimits:
         upper: Upper position limit [rad or m]; ``+inf`` where there is none.
         velocity: Speed limit [rad/s or m/s]; ``inf`` where there is none.
         effort: Torque or force limit [N m or N]; ``inf`` where there is none.
+        linear: True for a coordinate in metres (a prismatic joint, a planar base's x and y),
+            False for one in radians (revolute, continuous, the base's yaw); default all False.
     """
 
     names: tuple[str, ...]
@@ -47,8 +50,13 @@ class JointLimits:
     upper: np.ndarray
     velocity: np.ndarray
     effort: np.ndarray
+    linear: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        linear = np.zeros(len(self.names), bool) if self.linear is None else self.linear
+        linear = np.array(linear, dtype=bool)
+        linear.setflags(write=False)
+        object.__setattr__(self, "linear", linear)
         for field in ("lower", "upper", "velocity", "effort"):
             arr = np.array(getattr(self, field), dtype=float)
             arr.setflags(write=False)
@@ -80,9 +88,10 @@ class JointLimits:
                 "upper": num(up),
                 "velocity": num(vel),
                 "effort": num(eff),
+                "unit": "m" if lin else "rad",
             }
-            for n, lo, up, vel, eff in zip(
-                self.names, self.lower, self.upper, self.velocity, self.effort
+            for n, lo, up, vel, eff, lin in zip(
+                self.names, self.lower, self.upper, self.velocity, self.effort, self.linear
             )
         }
 
@@ -110,6 +119,7 @@ def joint_limits(model, names: Sequence[str], root_name: str = "root_joint") -> 
     upper = np.full(nv, np.inf)
     velocity = np.full(nv, np.inf)
     effort = np.full(nv, np.inf)
+    linear = np.zeros(nv, dtype=bool)
     lo_q = np.asarray(model.lowerPositionLimit, dtype=float)
     up_q = np.asarray(model.upperPositionLimit, dtype=float)
     vel_v = np.asarray(model.velocityLimit, dtype=float)
@@ -117,8 +127,11 @@ def joint_limits(model, names: Sequence[str], root_name: str = "root_joint") -> 
     for jid in range(1, model.njoints):
         joint = model.joints[jid]
         jnv, jnq, iv, iq = joint.nv, joint.nq, joint.idx_v, joint.idx_q
+        if joint.shortname() == "JointModelPlanar":
+            linear[iv : iv + 2] = True  # x, y [m]; yaw [rad]
         if jnv <= 0 or iv < 0 or model.names[jid] == root_name:
             continue
+        linear[iv : iv + jnv] = joint.shortname() in _PRISMATIC
         for i in range(jnv):
             velocity[iv + i] = _no_limit_to_inf(vel_v[iv + i])
             effort[iv + i] = _no_limit_to_inf(eff_v[iv + i])
@@ -129,4 +142,4 @@ def joint_limits(model, names: Sequence[str], root_name: str = "root_joint") -> 
                     continue
                 lower[iv + i] = lo if np.isfinite(lo) and abs(lo) < _HUGE else -np.inf
                 upper[iv + i] = up if np.isfinite(up) and abs(up) < _HUGE else np.inf
-    return JointLimits(tuple(names), lower, upper, velocity, effort)
+    return JointLimits(tuple(names), lower, upper, velocity, effort, linear)

@@ -489,6 +489,16 @@ class RobotModel:
             out[i] = pin.updateFramePlacement(self.model, self.data, fid).translation
         return out
 
+    def frame_rotations(self, qs: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """World rotation matrices, shape (N, 3, 3), of a frame along configurations qs (N, nq)."""
+        fid = self.ee_frame_id if frame is None else self.frame_id(frame)
+        qs = np.asarray(qs, dtype=float)
+        out = np.empty((len(qs), 3, 3))
+        for i, q in enumerate(qs):
+            pin.forwardKinematics(self.model, self.data, q)
+            out[i] = pin.updateFramePlacement(self.model, self.data, fid).rotation
+        return out
+
     def frame_velocity(self, q: np.ndarray, v: np.ndarray, frame: str | None = None) -> np.ndarray:
         """World-aligned linear velocity [m/s] of a frame's origin."""
         fid = self.ee_frame_id if frame is None else self.frame_id(frame)

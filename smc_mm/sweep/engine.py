@@ -36,7 +36,7 @@ __all__ = [
 ]
 
 #: TrackingMetrics lists given per tracked coordinate; the other lists are per arm joint.
-PER_COORDINATE = ("joint_rms_error", "joint_max_error", "control_effort_rms")
+PER_COORDINATE = ("coordinate_rms_error", "coordinate_max_error", "coordinate_effort_rms")
 _NAMES = ("joint_names", "coordinate_names")
 #: Regroupings of the lists above (not new numbers): left out of the table.
 _REGROUPED = ("by_joint",)
@@ -164,7 +164,7 @@ def flatten_metrics(metrics: dict) -> dict:
                 }
             )
         else:
-            flat[key] = value
+            flat[key] = float("nan") if value is None else value  # no orientation held
     return flat
 
 
