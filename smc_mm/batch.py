@@ -41,7 +41,7 @@ from .errors import ConfigError, SimulationDivergedError
 from .laws import LAWS
 from .robot import ModelVariant, RobotModel
 from .robustness import Disturbance, MeasurementNoise
-from .simulator import SimulationConfig, engine_lane, initial_state
+from .simulator import SimulationConfig, check_passive_step, engine_lane, initial_state
 
 if TYPE_CHECKING:
     from .reference import JointReference
@@ -197,6 +197,7 @@ def simulate_batch(
             if off is not None and len(off) != nv:
                 raise ConfigError(f"case {i}: {name} has {len(off)} entries, the robot nv={nv}")
         q0, v0 = initial_state(plants[c.plant], reference, c.z_offset, c.zd_offset)
+        check_passive_step(plants[c.plant], q0, config)
         d = None if c.disturbance is None else c.disturbance.sample(t, names)
         dq, dv = (None, None) if c.noise is None else c.noise.sample(n, names)
         lane = engine_lane(controllers[i], c.nominal, q0, v0, dq, dv, d)

@@ -38,7 +38,7 @@ from .simulation_inputs import check_initial_state_inputs, check_simulate_inputs
 if TYPE_CHECKING:
     from .reference import JointReference
 
-__all__ = ["SimulationConfig", "engine_lane", "initial_state", "simulate"]
+__all__ = ["SimulationConfig", "check_passive_step", "engine_lane", "initial_state", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -203,6 +203,7 @@ def simulate(
                 f"slip {np.round(slip, 6).tolist()} m/s; build it as robot.rolling.velocity(nu)"
             )
 
+    check_passive_step(plant, q, config)
     names = plant.coordinate_names
     D = None if disturbance is None else disturbance.sample(t, names)
     dQ, dV = (None, None) if noise is None else noise.sample(n, names)
@@ -230,6 +231,16 @@ def simulate(
         "steps": n,
     }
     return result
+
+
+def check_passive_step(plant: RobotModel, q0, config: SimulationConfig) -> None:
+    """Refuse passive dynamics too stiff for the plant step (see :mod:`smc_mm.robot.passive`).
+
+    Raises:
+        ConfigError: h lambda_max(M(q0)^-1 C) > 1 for the plant step h = Tc / substeps.
+    """
+    if not plant.passive.is_zero:
+        plant.passive.check_step(plant.mass_matrix(q0), config.dt, config.substeps)
 
 
 def engine_lane(controller, nominal_key, q0, v0, dq=None, dv=None, d=None) -> Lane:

@@ -57,12 +57,17 @@ class Controller(abc.ABC):
         nq, nv = model.nq, model.nv
         self._nv = nv
         self.sliding: list[float] = [float("nan")] * nv
+        # The passive joint torque the nominal model knows ([nominal] passive): compensated.
+        passive = model.passive
+        self._passive = None if passive.is_zero else passive
         # A diff-drive base: errors and feedback in reduced coordinates (controllers/rolling.py).
         self._rolling = None
         if getattr(model, "rolling", None) is not None:
             from .rolling import RollingFeedback
 
-            self._rolling = RollingFeedback(model, self._pin_model, self._pin_data)
+            self._rolling = RollingFeedback(
+                model, self._pin_model, self._pin_data, passive=self._passive
+            )
         # Coordinates the law acts on (a diff-drive base's root has no surface: it is unactuated)
         active = model.actuated_v_index if self._rolling is not None else np.arange(nv)
         self._cols = np.asarray(active, dtype=np.int64)
@@ -124,7 +129,11 @@ class Controller(abc.ABC):
         W[kn.E, 0], W[kn.ED, 0], W[kn.ZDD, 0] = self._rolling.errors(q, v, z_ref, zd_ref, zdd_ref)
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """Tau = M_hat dv(u) + h_hat(q, v) for coordinate accelerations u.
+        """Tau = M_hat dv(u) + h_hat(q, v) - tau_p_hat(v) for coordinate accelerations u.
+
+        ``tau_p_hat`` is the passive joint torque the nominal model knows
+        (:mod:`smc_mm.robot.passive`; zero unless its variant has ``passive = "urdf"`` and
+        its URDF declares damping or friction), as the engine's nominal RNEA subtracts it.
 
         On a diff-drive base, Eq. 12 in reduced coordinates: tau = S^T RNEA(q, v, S u) (root
         entries 0).
@@ -145,7 +154,10 @@ class Controller(abc.ABC):
             a = W[kn.A, 0]
         else:
             a = W[kn.U, 0]
-        return pin.rnea(self._pin_model, self._pin_data, q, v, a)
+        tau = pin.rnea(self._pin_model, self._pin_data, q, v, a)
+        if self._passive is not None:
+            return tau - self._passive.torque(v)
+        return tau
 
     # -- interface ---------------------------------------------------------------------
     @abc.abstractmethod

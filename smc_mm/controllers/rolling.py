@@ -41,9 +41,12 @@ class RollingFeedback:
     Args:
         model: The controller's nominal :class:`~smc_mm.robot.RobotModel` (``rolling`` set).
         pin_model, pin_data: Its Pinocchio model and the controller's own data.
+        passive: The passive joint torque the nominal model knows (subtracted from RNEA
+            before the projection), or ``None``.
     """
 
-    def __init__(self, model, pin_model, pin_data) -> None:
+    def __init__(self, model, pin_model, pin_data, passive=None) -> None:
+        self._passive = passive
         proj = model.rolling
         self.projection = proj
         self._pin_model, self._pin_data = pin_model, pin_data
@@ -136,7 +139,7 @@ class RollingFeedback:
         return e, ed, zdd
 
     def inverse_dynamics(self, q, v, u) -> np.ndarray:
-        """Tau = S^T RNEA(q, v, S u) for reduced desired accelerations u (root entries ignored).
+        """Tau = S^T (RNEA(q, v, S u) - tau_p(v)) for reduced accelerations u (root ignored).
 
         A list ``u`` is modified in place.
         """
@@ -147,7 +150,10 @@ class RollingFeedback:
         u[0] = self._s0r * ur + self._s0l * ul
         u[1] = self._s1r * ur + self._s1l * ul
         u[2] = self._s2r * ur + self._s2l * ul
-        f = pin.rnea(self._pin_model, self._pin_data, q, v, np.array(u)).tolist()
+        f = pin.rnea(self._pin_model, self._pin_data, q, v, np.array(u))
+        if self._passive is not None:
+            f = f - self._passive.torque(v)
+        f = f.tolist()
         f0, f1, f2 = f[0], f[1], f[2]
         f[ir] += self._s0r * f0 + self._s1r * f1 + self._s2r * f2
         f[il] += self._s0l * f0 + self._s1l * f1 + self._s2l * f2

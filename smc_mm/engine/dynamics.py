@@ -1,4 +1,4 @@
-"""Pinocchio's dynamics for groups of lanes that share a model variant.
+r"""Pinocchio's dynamics for groups of lanes that share a model variant.
 
 A batch's lanes may carry different plant and nominal models (mass scale, payload).  One
 :class:`DynamicsGroup` per variant runs ``pin.rneaInParallel`` / ``pin.abaInParallel`` on a
@@ -8,6 +8,11 @@ alone.  ABA always runs in Pinocchio's WORLD convention (the one its parallel AB
 lane's floating-point operations do not depend on the group it lands in; ``pin.rnea`` and the
 parallel RNEA run the same algorithm.  A differential drive's plant is the constrained forward
 dynamics, lane by lane (:class:`RollingGroup`).
+
+Passive joint dynamics (:mod:`smc_mm.robot.passive`) belong to a model variant too: a group
+whose model has them adds :math:`\tau_p(v)` to the applied force before ABA (the plant) and
+subtracts it from RNEA (the nominal model's known damping and friction), with the same
+compiled kernel for one lane or many.
 """
 
 from __future__ import annotations
@@ -28,20 +33,22 @@ class DynamicsGroup:
             int for a lane alone in its group.
         model: The Pinocchio model.
         threads: Threads of the parallel calls.
+        passive: The model's :class:`~smc_mm.robot.passive.PassiveDynamics`, or ``None``.
 
     Attributes:
         data: Data of the single-lane calls (its ``tau`` and ``ddq`` hold their results).
     """
 
-    def __init__(self, rows, model, threads: int) -> None:
+    def __init__(self, rows, model, threads: int, passive=None) -> None:
         self.rows = rows
+        self.passive = passive
         self.model = model
         self.data = model.createData()
         self.threads = threads
         self.pool = None if isinstance(rows, int) else pin.ModelPool(model, threads)
 
     def rnea(self, Q, V, A, out) -> None:
-        """Out[rows] = RNEA(Q, V, A)[rows]."""
+        """Out[rows] = RNEA(Q, V, A)[rows] - tau_p(V[rows])."""
         r = self.rows
         if self.pool is None:
             out[r] = pin.rnea(self.model, self.data, Q[r], V[r], A[r])
@@ -51,10 +58,15 @@ class DynamicsGroup:
             res = np.empty((len(r), A.shape[1]))
             pin.rneaInParallel(self.threads, self.pool, Q[r].T, V[r].T, A[r].T, res.T)
             out[r] = res
+        if self.passive is not None:
+            out[r] = out[r] - self.passive.torque(V[r])
 
     def aba(self, Q, V, T, out) -> None:
-        """Out[rows] = ABA(Q, V, T)[rows] in the WORLD convention."""
+        """Out[rows] = ABA(Q, V, T + tau_p(V))[rows] in the WORLD convention."""
         r = self.rows
+        if self.passive is not None:
+            T = T.copy()
+            T[r] = T[r] + self.passive.torque(V[r])
         if self.pool is None:
             out[r] = pin.aba(self.model, self.data, Q[r], V[r], T[r], _WORLD)
         elif isinstance(r, slice):
@@ -72,8 +84,9 @@ class RollingGroup:
     :mod:`smc_mm.rolling_plant`); the applied force's root entries are the disturbance only.
     """
 
-    def __init__(self, rows, model, projection) -> None:
+    def __init__(self, rows, model, projection, passive=None) -> None:
         self.rows = [int(r) for r in np.atleast_1d(rows)]
+        self.passive = passive
         self.model = model
         self.data = model.createData()
         self.A = np.asarray(projection.A, dtype=float)
@@ -81,9 +94,10 @@ class RollingGroup:
 
     def aba(self, Q, V, T, out) -> None:
         """Out[rows] = the constrained plant's acceleration under applied forces T."""
-        m, d, A, z = self.model, self.data, self.A, self.zero3
+        m, d, A, z, p = self.model, self.data, self.A, self.zero3, self.passive
         for i in self.rows:
-            out[i] = pin.forwardDynamics(m, d, Q[i], V[i], T[i], A, z, 0.0)
+            f = T[i] if p is None else T[i] + p.torque(V[i])
+            out[i] = pin.forwardDynamics(m, d, Q[i], V[i], f, A, z, 0.0)
 
 
 def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> list:
@@ -101,6 +115,8 @@ def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> lis
     out = []
     for key, lanes in order.items():
         robot = models[key]
+        passive = getattr(robot, "passive", None)
+        passive = None if passive is None or passive.is_zero else passive
         if len(lanes) == 1:
             rows = lanes[0]
         elif len(lanes) == len(keys):
@@ -108,7 +124,7 @@ def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> lis
         else:
             rows = np.asarray(lanes, dtype=np.intp)
         if rolling:
-            out.append(RollingGroup(lanes, robot.model, robot.rolling))
+            out.append(RollingGroup(lanes, robot.model, robot.rolling, passive))
         else:
-            out.append(DynamicsGroup(rows, robot.model, threads))
+            out.append(DynamicsGroup(rows, robot.model, threads, passive))
     return out

@@ -142,7 +142,8 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         from ..controllers.rolling import RollingFeedback
 
         for key, m in nominals.items():
-            feedback[key] = RollingFeedback(m, m.model, m.model.createData())
+            known = None if m.passive.is_zero else m.passive
+            feedback[key] = RollingFeedback(m, m.model, m.model.createData(), passive=known)
         ref_rows = [R[j].tolist() for j in range(3)]
     euler = config.integrator == "semi_implicit_euler" and config.substeps == 1
 
@@ -295,6 +296,7 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
     Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V
     last = n - 1
     single = len(Q) == 1 and len(nom) == 1 and len(plant) == 1
+    single = single and nom[0].passive is None and plant[0].passive is None
     if single:  # read Pinocchio's results in place: views of data.tau and data.ddq
         rnea, aba, world = pin.rnea, pin.aba, pin.Convention.WORLD
         mn, dn, mp, dp = nom[0].model, nom[0].data, plant[0].model, plant[0].data
