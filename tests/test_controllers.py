@@ -140,7 +140,10 @@ def _errors(robot, q, v, z_ref, zd_ref):
 
 
 def _expected_tau(robot, q, v, u):
-    return robot.mass_matrix(q) @ _dv(robot, q, v, u) + robot.nonlinear_effects(q, v)
+    """M dv(u) + h minus the passive torque the model knows: + b v + F tanh(v / v_s)."""
+    p = robot.passive
+    known = np.array(p.damping) * v + np.array(p.friction) * np.tanh(v / p.friction_speed)
+    return robot.mass_matrix(q) @ _dv(robot, q, v, u) + robot.nonlinear_effects(q, v) + known
 
 
 def _random_state(robot, rng):

@@ -40,8 +40,14 @@ SWEEP_TOMLS = {
     "paper_gain_map.toml": ("heatmaps.png", "pareto.png"),
     "mass_error_mc.toml": ("montecarlo.png", "pareto.png"),
 }
-# The robot scenario files (TIAGo, UR5, Panda): run short by tests/test_robot_examples.py.
-ROBOT_TOMLS = ("panda_tilted_circle.toml", "tiago_arc.toml", "ur5_figure_eight.toml")
+# The robot scenario files (TIAGo, UR5, Panda): run short by tests/test_robot_examples.py;
+# PR2's by tests/test_pr2_example.py.
+ROBOT_TOMLS = (
+    "panda_tilted_circle.toml",
+    "pr2_circle.toml",
+    "tiago_arc.toml",
+    "ur5_figure_eight.toml",
+)
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
