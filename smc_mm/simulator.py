@@ -234,12 +234,15 @@ def simulate(
 
 
 def check_passive_step(plant: RobotModel, q0, config: SimulationConfig) -> None:
-    """Refuse passive dynamics too stiff for the plant step (see :mod:`smc_mm.robot.passive`).
+    """Refuse passive dynamics too stiff for an explicit plant step (RK4).
+
+    The semi-implicit Euler step integrates them linearly implicitly (unconditionally stable
+    for this dissipative term; :mod:`smc_mm.engine.dynamics`), so only RK4 is checked.
 
     Raises:
         ConfigError: h lambda_max(M(q0)^-1 C) > 1 for the plant step h = Tc / substeps.
     """
-    if not plant.passive.is_zero:
+    if config.integrator != "semi_implicit_euler" and not plant.passive.is_zero:
         plant.passive.check_step(plant.mass_matrix(q0), config.dt, config.substeps)
 
 

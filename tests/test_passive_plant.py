@@ -88,7 +88,7 @@ def _free_run(robot, config, v0, force=0.0, q0=None):
 
 
 def test_mass_damper_decays_as_exp(tmp_path):
-    """m x'' = -b x': v = v0 exp(-b t/m), x = v0 m/b (1 - exp(-b t/m)); Euler: (1 - h b/m)^k."""
+    """m x'' = -b x': v = v0 exp(-b t/m), x = v0 m/b (1 - exp(-b t/m)); Euler: (1 + h b/m)^-k."""
     robot = _block(tmp_path, b=3.0)
     rk4 = _free_run(robot, SimulationConfig(duration=1.0, integrator="rk4"), [1.0])
     t = rk4.t
@@ -96,7 +96,8 @@ def test_mass_damper_decays_as_exp(tmp_path):
     np.testing.assert_allclose(rk4.q[:, 0], (2.0 / 3.0) * (1 - np.exp(-1.5 * t)), atol=1e-9)
     euler = _free_run(robot, SimulationConfig(duration=1.0), [1.0])
     k = np.arange(len(t))
-    np.testing.assert_allclose(euler.v[:, 0], (1 - 1e-3 * 1.5) ** k, rtol=1e-12)
+    # The linearly implicit passive term: backward Euler's factor per step.
+    np.testing.assert_allclose(euler.v[:, 0], (1 + 1e-3 * 1.5) ** -k.astype(float), rtol=1e-12)
     off = _free_run(_block(tmp_path, b=3.0, passive="none"), SimulationConfig(duration=0.1), [1])
     assert np.all(off.v[:, 0] == 1.0)  # "none": the damping is not in the plant
 
@@ -149,10 +150,11 @@ def test_energy_lost_equals_the_friction_work(tmp_path):
 
 
 def test_the_nominal_model_compensates_what_it_knows(tmp_path):
-    """Knowing b, computed torque on a damped block runs as on an undamped one; not knowing, not.
+    """Knowing b and F, computed torque on a damped block tracks as on an undamped one.
 
-    With the semi-implicit step the plant's passive torque is evaluated at the state the
-    controller reads, so tau_k - tau_p(v_k) + tau_p(v_k) leaves the undamped closed loop.
+    The truth: the same controller on the block without passive dynamics. Knowing them, the
+    run departs from it only by the zero-order hold (below 5 % of the departure when the
+    controller does not know them, which is the full unmodelled damping).
     """
     config = SimulationConfig(duration=1.0)
     gains = PDGains(100.0, 20.0)
@@ -161,20 +163,34 @@ def test_the_nominal_model_compensates_what_it_knows(tmp_path):
     x0 = (np.array([0.1]), np.zeros(1))
     truth = simulate(bare, ComputedTorqueController(bare, gains), ref, None, config, *x0)
     plant = _block(tmp_path, b=8.0, F=1.0)
-    for nominal, close in (("urdf", True), ("none", False)):
+    err = {}
+    for nominal in ("urdf", "none"):
         nom = _block(tmp_path, b=8.0, F=1.0, passive=nominal)
         run = simulate(plant, ComputedTorqueController(nom, gains), ref, None, config, *x0)
-        err = float(np.max(np.abs(run.q[:, 0] - truth.q[:, 0])))
-        assert (err < 1e-12) if close else (err > 1e-3), (nominal, err)
+        err[nominal] = float(np.max(np.abs(run.q[:, 0] - truth.q[:, 0])))
+    assert err["none"] > 5e-3
+    assert err["urdf"] < 0.05 * err["none"], err
+
+
+def test_stiff_friction_under_euler_stops_without_overshoot(tmp_path):
+    """v_s = 1e-4 m/s (rho = 20 explicit): the implicit step stops the block at t* = m v0 / F."""
+    F, v0 = 4.0, 1.0
+    robot = _block(tmp_path, F=F, friction_speed=1e-4)
+    run = _free_run(robot, SimulationConfig(duration=0.8), [v0])
+    v = run.v[:, 0]
+    assert np.all(v >= -1e-12) and np.all(np.diff(v) <= 1e-12)  # monotone (to round-off)
+    t_stop = run.t[np.argmax(v <= 1e-3)]
+    assert abs(t_stop - MASS * v0 / F) <= 2e-3  # within two steps of the exact law's stop
+    assert v[-1] < 1e-6
 
 
 def test_too_stiff_friction_is_refused_before_the_run(tmp_path):
-    """v_s = 1e-4 m/s at 1 kHz on 2 kg: rho = 20 > 1; v_s >= F h / m = 0.002 m/s would pass."""
+    """RK4 (explicit) with v_s = 1e-4 m/s at 1 kHz on 2 kg: rho = 20 > 1; v_s >= F h / m passes."""
     robot = _block(tmp_path, F=4.0, friction_speed=1e-4)
     with pytest.raises(
         ConfigError, match=r"mostly slide .*friction_speed >= 0\.002 or at least 20 substeps"
     ):
-        _free_run(robot, SimulationConfig(duration=0.1), [0.0])
+        _free_run(robot, SimulationConfig(duration=0.1, integrator="rk4"), [0.0])
 
 
 @pytest.mark.parametrize("law", ["smc", "computed_torque"])
@@ -199,8 +215,5 @@ def test_batch_equals_single_for_every_passive_option(tmp_path, law):
     for case, res in zip(cases, runs):
         assert_same_run(res, single(robot, ref, None, config, case), atol=1e-9)
         assert_bitwise(res, simulate_batch(robot, ref, None, config, [case])[0])
-    # The options matter: known passive torques cancel (urdf/urdf runs as none/none, see the
-    # test above), unknown or imagined ones do not.
-    at = [float(r.q[50, 0]) for r in runs]
-    assert at[0] == pytest.approx(at[3], abs=1e-12)
-    assert len({round(x, 6) for x in at}) == 3
+    # The options matter: the four runs differ.
+    assert len({round(float(r.q[50, 0]), 9) for r in runs}) == 4

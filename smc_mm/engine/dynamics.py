@@ -12,7 +12,17 @@ dynamics, lane by lane (:class:`RollingGroup`).
 Passive joint dynamics (:mod:`smc_mm.robot.passive`) belong to a model variant too: a group
 whose model has them adds :math:`\tau_p(v)` to the applied force before ABA (the plant) and
 subtracts it from RNEA (the nominal model's known damping and friction), with the same
-compiled kernel for one lane or many.
+compiled kernel for one lane or many.  Under the semi-implicit Euler step (``implicit_h`` =
+the plant step h > 0) the plant's passive term is integrated *linearly implicitly*, as
+MuJoCo does for joint damping: with :math:`C = \mathrm{diag}(c(v))`, the slope of
+:math:`-\tau_p` at the step's velocity, the acceleration solves
+
+.. math:: (M + h C)\,\dot v = \tau + \tau_p(v) - h(q, v)
+          \quad(\text{and } A\dot v = 0 \text{ on a differential drive}),
+
+so stiff damping or a small friction speed cannot make the step overshoot (a viscous mode
+decays by :math:`1/(1 + h b/m)` a step, backward Euler's factor).  Each lane is solved alone
+(CRBA and one dense solve), the same operations in a batch as in a single run.
 """
 
 from __future__ import annotations
@@ -34,14 +44,16 @@ class DynamicsGroup:
         model: The Pinocchio model.
         threads: Threads of the parallel calls.
         passive: The model's :class:`~smc_mm.robot.passive.PassiveDynamics`, or ``None``.
+        implicit_h: Plant step h [s] of the linearly implicit passive term (0: explicit).
 
     Attributes:
         data: Data of the single-lane calls (its ``tau`` and ``ddq`` hold their results).
     """
 
-    def __init__(self, rows, model, threads: int, passive=None) -> None:
+    def __init__(self, rows, model, threads: int, passive=None, implicit_h=0.0) -> None:
         self.rows = rows
         self.passive = passive
+        self.implicit_h = float(implicit_h) if passive is not None else 0.0
         self.model = model
         self.data = model.createData()
         self.threads = threads
@@ -75,6 +87,28 @@ class DynamicsGroup:
             res = np.empty((len(r), T.shape[1]))
             pin.abaInParallel(self.threads, self.pool, Q[r].T, V[r].T, T[r].T, res.T)
             out[r] = res
+        if self.implicit_h > 0.0:
+            h, m, d = self.implicit_h, self.model, self.data
+            lanes = _lanes(r, len(Q))
+            C = self.passive.slope(V[lanes])
+            for j, i in enumerate(lanes):
+                M = _mass_matrix(m, d, Q[i])
+                out[i] = np.linalg.solve(M + np.diag(h * C[j]), M @ out[i])
+
+
+def _lanes(rows, n: int) -> list[int]:
+    """The lane indices of a group's rows (int, slice or index array)."""
+    if isinstance(rows, int):
+        return [rows]
+    if isinstance(rows, slice):
+        return list(range(n))[rows]
+    return [int(i) for i in rows]
+
+
+def _mass_matrix(model, data, q) -> np.ndarray:
+    """M(q) (CRBA fills the upper triangle; mirrored here)."""
+    M = pin.crba(model, data, q)
+    return np.triu(M) + np.triu(M, 1).T
 
 
 class RollingGroup:
@@ -84,9 +118,10 @@ class RollingGroup:
     :mod:`smc_mm.rolling_plant`); the applied force's root entries are the disturbance only.
     """
 
-    def __init__(self, rows, model, projection, passive=None) -> None:
+    def __init__(self, rows, model, projection, passive=None, implicit_h=0.0) -> None:
         self.rows = [int(r) for r in np.atleast_1d(rows)]
         self.passive = passive
+        self.implicit_h = float(implicit_h) if passive is not None else 0.0
         self.model = model
         self.data = model.createData()
         self.A = np.asarray(projection.A, dtype=float)
@@ -97,10 +132,22 @@ class RollingGroup:
         m, d, A, z, p = self.model, self.data, self.A, self.zero3, self.passive
         for i in self.rows:
             f = T[i] if p is None else T[i] + p.torque(V[i])
-            out[i] = pin.forwardDynamics(m, d, Q[i], V[i], f, A, z, 0.0)
+            if self.implicit_h > 0.0:  # (M + h C) a - A^T lambda = f - h, A a = 0
+                nv, nc = len(f), A.shape[0]
+                K = np.zeros((nv + nc, nv + nc))
+                K[:nv, :nv] = _mass_matrix(m, d, Q[i]) + np.diag(self.implicit_h * p.slope(V[i])[0])
+                K[:nv, nv:] = A.T
+                K[nv:, :nv] = A
+                rhs = np.zeros(nv + nc)
+                rhs[:nv] = f - pin.nonLinearEffects(m, d, Q[i], V[i])
+                out[i] = np.linalg.solve(K, rhs)[:nv]
+            else:
+                out[i] = pin.forwardDynamics(m, d, Q[i], V[i], f, A, z, 0.0)
 
 
-def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> list:
+def groups(
+    keys: list, models: dict, threads: int, rolling: bool = False, implicit_h: float = 0.0
+) -> list:
     """One group per distinct key (model variant), in order of first appearance.
 
     Args:
@@ -108,6 +155,7 @@ def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> lis
         models: Key -> :class:`~smc_mm.robot.RobotModel`.
         threads: Threads of the parallel calls.
         rolling: Build :class:`RollingGroup` (a diff-drive plant) instead.
+        implicit_h: Plant step [s] of the linearly implicit passive term (0: explicit).
     """
     order: dict = {}
     for lane, key in enumerate(keys):
@@ -124,7 +172,7 @@ def groups(keys: list, models: dict, threads: int, rolling: bool = False) -> lis
         else:
             rows = np.asarray(lanes, dtype=np.intp)
         if rolling:
-            out.append(RollingGroup(lanes, robot.model, robot.rolling, passive))
+            out.append(RollingGroup(lanes, robot.model, robot.rolling, passive, implicit_h))
         else:
-            out.append(DynamicsGroup(rows, robot.model, threads, passive))
+            out.append(DynamicsGroup(rows, robot.model, threads, passive, implicit_h))
     return out

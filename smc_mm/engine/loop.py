@@ -146,6 +146,8 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
             feedback[key] = RollingFeedback(m, m.model, m.model.createData(), passive=known)
         ref_rows = [R[j].tolist() for j in range(3)]
     euler = config.integrator == "semi_implicit_euler" and config.substeps == 1
+    # Passive joint torques: linearly implicit under Euler (smc_mm.engine.dynamics), else explicit.
+    implicit_h = config.dt / config.substeps if config.integrator == "semi_implicit_euler" else 0.0
 
     Q = np.array([lane.q0 for lane in lanes], dtype=float).reshape(N, nq)
     V = np.array([lane.v0 for lane in lanes], dtype=float).reshape(N, nv)
@@ -160,7 +162,7 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         st["nom"] = (
             [] if act[0].law is None else groups([x.nominal for x in act], nominals, threads)
         )
-        st["plant"] = groups([x.plant for x in act], plants, threads, rolling)
+        st["plant"] = groups([x.plant for x in act], plants, threads, rolling, implicit_h)
         st["fb"] = [feedback[x.nominal] for x in act] if rolling else []
         laws = {}
         for j, x in enumerate(act):

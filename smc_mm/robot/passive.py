@@ -22,14 +22,22 @@ follow.  The :math:`\tanh` with the regularisation speed :math:`v_s` [rad/s or m
 - *holding*: under a force :math:`f < F` the exact law holds the block; the regularised one
   lets it creep at :math:`v = v_s\,\mathrm{artanh}(f / F)`.
 
-**Its effect on the step.** Near :math:`v = 0` the passive torque is a viscous term of
-stiffness :math:`c_i = b_i + F_i / v_s`, integrated explicitly (the torque is evaluated at the
-start of each step).  The linearised velocity update is :math:`v^+ = (I - h M^{-1} C) v`, with
-:math:`C = \mathrm{diag}(c)`, which decays without overshoot when the step number
-:math:`\rho = h\,\lambda_{max}(M^{-1} C)` is at most :data:`STEP_BOUND` = 1 (unstable beyond 2
-for the semi-implicit Euler step).  :meth:`PassiveDynamics.check_step` computes
-:math:`\rho` at the initial configuration and refuses a run above the bound, naming the
-coordinate and the smallest :math:`v_s` (or the number of substeps) that passes.
+**Its effect on the step.**  Near :math:`v = 0` the passive torque is a viscous term of
+stiffness :math:`c_i = b_i + F_i / v_s` (in general the slope :math:`c_i(v) = b_i + (F_i/v_s)
+\mathrm{sech}^2(v_i/v_s)`, :meth:`PassiveDynamics.slope`).  URDF values can make it stiff:
+TIAGo's wrist (1 N m s/rad, 1 N m on about 3e-4 kg m^2) has :math:`h\,c/I \approx 70` at
+1 kHz with :math:`v_s` = 0.05 rad/s, far beyond what an explicit step survives (unstable
+beyond 2, overshooting beyond 1).  Hence:
+
+- under the semi-implicit Euler step the plant integrates the passive term *linearly
+  implicitly*, :math:`(M + hC(v))\dot v = \tau + \tau_p(v) - h(q, v)`
+  (:mod:`smc_mm.engine.dynamics`): unconditionally stable for this dissipative term, a
+  viscous mode decays by :math:`1/(1 + h b/m)` a step (backward Euler), and the fixed points
+  (the holding creep) are those of the continuous law;
+- under RK4 it is explicit: :meth:`PassiveDynamics.check_step` computes the step number
+  :math:`\rho = h\,\lambda_{max}(M^{-1} C)` at the initial configuration and refuses a run
+  above :data:`STEP_BOUND` = 1, naming the coordinate and the smallest :math:`v_s` (or the
+  number of substeps) that passes.
 
 The torque is one compiled kernel (:func:`smc_mm._jit.njit`) over (N, nv) velocities, the same
 code for a single run (N = 1) and a batch: every element calls the same libm ``tanh``, so a
@@ -72,6 +80,15 @@ def _torque_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
         for j in range(m):
             v = V[i, j]
             out[i, j] = -b[j] * v - F[j] * math.tanh(v / vs)
+
+
+@njit
+def _slope_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
+    n, m = V.shape
+    for i in range(n):
+        for j in range(m):
+            th = math.tanh(V[i, j] / vs)
+            out[i, j] = b[j] + F[j] / vs * (1.0 - th * th)
 
 
 def passive_torque(V, damping, friction, friction_speed: float, out=None) -> np.ndarray:
@@ -194,6 +211,17 @@ class PassiveDynamics:
         r"""Power of the passive torque :math:`\tau_p \cdot v` [W] (<= 0), per row of V."""
         V = np.asarray(V, dtype=float)
         return np.sum(self.torque(V) * V, axis=-1)
+
+    def slope(self, V) -> np.ndarray:
+        r"""Slope :math:`c_i(v) = b_i + (F_i/v_s)\,\mathrm{sech}^2(v_i/v_s)` of -tau_p, (N, nv).
+
+        The derivative :math:`-\partial\tau_{p,i}/\partial v_i` at velocities V (N, nv) or
+        (nv,) [N s/m or N m s/rad]: the matrix C of the linearly implicit step.
+        """
+        V2 = np.ascontiguousarray(np.atleast_2d(np.asarray(V, dtype=float)))
+        out = np.empty_like(V2)
+        _slope_kernel(V2, self._b, self._F, self.friction_speed, out)
+        return out
 
     @property
     def stiffness(self) -> np.ndarray:
