@@ -71,14 +71,14 @@ class DynamicsGroup:
             pin.rneaInParallel(self.threads, self.pool, Q[r].T, V[r].T, A[r].T, res.T)
             out[r] = res
         if self.passive is not None:
-            out[r] = out[r] - self.passive.torque(V[r])
+            _add_passive(self.passive, r, V, out, -1.0)
 
     def aba(self, Q, V, T, out) -> None:
         """Out[rows] = ABA(Q, V, T + tau_p(V))[rows] in the WORLD convention."""
         r = self.rows
         if self.passive is not None:
             T = T.copy()
-            T[r] = T[r] + self.passive.torque(V[r])
+            _add_passive(self.passive, r, V, T, 1.0)
         if self.pool is None:
             out[r] = pin.aba(self.model, self.data, Q[r], V[r], T[r], _WORLD)
         elif isinstance(r, slice):
@@ -87,13 +87,22 @@ class DynamicsGroup:
             res = np.empty((len(r), T.shape[1]))
             pin.abaInParallel(self.threads, self.pool, Q[r].T, V[r].T, T[r].T, res.T)
             out[r] = res
-        if self.implicit_h > 0.0:
-            h, m, d = self.implicit_h, self.model, self.data
-            lanes = _lanes(r, len(Q))
-            C = self.passive.slope(V[lanes])
-            for j, i in enumerate(lanes):
-                M = _mass_matrix(m, d, Q[i])
-                out[i] = np.linalg.solve(M + np.diag(h * C[j]), M @ out[i])
+        if self.implicit_h > 0.0:  # (M + h C) a = M a_explicit, one compiled solve a lane
+            h, m, d, implicit = self.implicit_h, self.model, self.data, self.passive.implicit
+            for i in _lanes(r, len(Q)):
+                implicit(pin.crba(m, d, Q[i]), out[i], V[i], h, out[i])
+
+
+def _add_passive(passive, rows, V, X, sign: float) -> None:
+    """X[rows] += sign * tau_p(V[rows]) (one compiled call; a copy only for index rows)."""
+    if isinstance(rows, int):
+        passive.accumulate(V[rows : rows + 1], X[rows : rows + 1], sign)
+    elif isinstance(rows, slice):
+        passive.accumulate(V, X, sign)
+    else:
+        part = np.ascontiguousarray(X[rows])
+        passive.accumulate(np.ascontiguousarray(V[rows]), part, sign)
+        X[rows] = part
 
 
 def _lanes(rows, n: int) -> list[int]:

@@ -83,12 +83,61 @@ def _torque_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
 
 
 @njit
+def _accumulate_kernel(V, b, F, vs, sign, out):  # pragma: no cover - compiled
+    n, m = V.shape
+    for i in range(n):
+        for j in range(m):
+            v = V[i, j]
+            out[i, j] += sign * (-b[j] * v - F[j] * math.tanh(v / vs))
+
+
+@njit
 def _slope_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
     n, m = V.shape
     for i in range(n):
         for j in range(m):
             th = math.tanh(V[i, j] / vs)
             out[i, j] = b[j] + F[j] / vs * (1.0 - th * th)
+
+
+@njit
+def _implicit_kernel(Mu, a, v, b, F, vs, h, out):  # pragma: no cover - compiled
+    """Out = (M + h C(v))^-1 M a, M from its upper triangle Mu, by Cholesky."""
+    n = a.shape[0]
+    K = np.empty((n, n))
+    y = np.empty(n)
+    for i in range(n):
+        for j in range(n):
+            K[i, j] = Mu[i, j] if j >= i else Mu[j, i]
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += K[i, j] * a[j]
+        y[i] = s
+    for i in range(n):
+        th = math.tanh(v[i] / vs)
+        K[i, i] += h * (b[i] + F[i] / vs * (1.0 - th * th))
+    for j in range(n):  # K = L L^T, L in the lower triangle
+        s = K[j, j]
+        for k in range(j):
+            s -= K[j, k] * K[j, k]
+        d = math.sqrt(s)
+        K[j, j] = d
+        for i in range(j + 1, n):
+            s = K[i, j]
+            for k in range(j):
+                s -= K[i, k] * K[j, k]
+            K[i, j] = s / d
+    for i in range(n):
+        s = y[i]
+        for k in range(i):
+            s -= K[i, k] * y[k]
+        y[i] = s / K[i, i]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= K[k, i] * out[k]
+        out[i] = s / K[i, i]
 
 
 def passive_torque(V, damping, friction, friction_speed: float, out=None) -> np.ndarray:
@@ -207,6 +256,13 @@ class PassiveDynamics:
         """Passive torque [N or N m] at velocities V, (N, nv) or (nv,) (see module docs)."""
         return passive_torque(V, self._b, self._F, self.friction_speed, out)
 
+    def accumulate(self, V: np.ndarray, out: np.ndarray, sign: float = 1.0) -> None:
+        """Out += sign * tau_p(V) in place, for C-contiguous float arrays V, out of shape (N, nv).
+
+        The same elementwise formula as :meth:`torque` (no temporary): the engine's hot path.
+        """
+        _accumulate_kernel(V, self._b, self._F, self.friction_speed, float(sign), out)
+
     def power(self, V) -> np.ndarray:
         r"""Power of the passive torque :math:`\tau_p \cdot v` [W] (<= 0), per row of V."""
         V = np.asarray(V, dtype=float)
@@ -222,6 +278,21 @@ class PassiveDynamics:
         out = np.empty_like(V2)
         _slope_kernel(V2, self._b, self._F, self.friction_speed, out)
         return out
+
+    def implicit(self, M_upper: np.ndarray, a: np.ndarray, v: np.ndarray, h: float, out) -> None:
+        r"""Out = :math:`(M + h C(v))^{-1} M a`: the linearly implicit passive step (one lane).
+
+        Args:
+            M_upper: M(q) with at least its upper triangle filled (Pinocchio's ``crba``).
+            a: The explicit acceleration ABA(q, v, tau + tau_p(v)) (nv,).
+            v: The step's velocity (nv,).
+            h: Plant step [s].
+            out: (nv,) array written in place (may be ``a`` itself).
+        """
+        _implicit_kernel(
+            np.asarray(M_upper), np.array(a, dtype=float), np.asarray(v, dtype=float),
+            self._b, self._F, self.friction_speed, float(h), out,
+        )  # fmt: skip
 
     @property
     def stiffness(self) -> np.ndarray:
