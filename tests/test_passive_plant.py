@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from test_batch import assert_bitwise, assert_same_run, single
+from test_batch import assert_bitwise, single
 from test_passive import BLOCK, MASS
 
 from smc_mm import (
@@ -195,7 +195,7 @@ def test_too_stiff_friction_is_refused_before_the_run(tmp_path):
 
 @pytest.mark.parametrize("law", ["smc", "computed_torque"])
 def test_batch_equals_single_for_every_passive_option(tmp_path, law):
-    """Plant and nominal passive urdf/none in one batch: each case = its single run."""
+    """Plant and nominal passive urdf/none in one batch: each case = its single run, bitwise."""
     robot = _pendulum(tmp_path)
     config = SimulationConfig(duration=0.3)
     ref = _still(robot, config, z=0.3)
@@ -212,8 +212,8 @@ def test_batch_equals_single_for_every_passive_option(tmp_path, law):
         for n in ("urdf", "none")
     ]
     runs = simulate_batch(robot, ref, None, config, cases)
-    for case, res in zip(cases, runs):
-        assert_same_run(res, single(robot, ref, None, config, case), atol=1e-9)
+    for case, res in zip(cases, runs):  # the same bits alone, in a batch of one, among four
+        assert_bitwise(res, single(robot, ref, None, config, case))
         assert_bitwise(res, simulate_batch(robot, ref, None, config, [case])[0])
     # The options matter: the four runs differ.
     assert len({round(float(r.q[50, 0]), 9) for r in runs}) == 4
