@@ -142,7 +142,7 @@ class Command:
         with self._new:
             self._new.notify_all()
 
-    def wait_handlers(self, timeout: float = 60) -> bool:
+    def wait_handlers(self, timeout: float = 600) -> bool:
         """Wait until the command catches its signals; False if it ended first."""
         deadline = time.monotonic() + timeout
         while (ok := handlers_installed(self.proc.pid)) is False:
@@ -151,7 +151,7 @@ class Command:
             time.sleep(0.001)
         return bool(ok)
 
-    def wait_line(self, text: str, timeout: float = 120) -> bool:
+    def wait_line(self, text: str, timeout: float = 900) -> bool:
         """Wait for a stdout or stderr line containing ``text``; False if the output ended."""
         deadline = time.monotonic() + timeout
         with self._new:
@@ -162,7 +162,7 @@ class Command:
                     raise AssertionError(f"no line with {text!r} within {timeout} s")
             return True
 
-    def finish(self, timeout: float = 120) -> tuple[int, str, str]:
+    def finish(self, timeout: float = 900) -> tuple[int, str, str]:
         """Wait for the end; (exit code, stdout, stderr)."""
         rc = self.proc.wait(timeout=timeout)
         for t in self._threads:

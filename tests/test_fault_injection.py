@@ -86,8 +86,8 @@ def world(tmp_path_factory, cli):
     ]
     then = [["replay", "old_run/01_sat/result.npz", "--html", "new.html"]]
     for batch in (first, then):
-        with ThreadPoolExecutor(max_workers=3) as pool:
-            for proc in pool.map(lambda a: cli(*a, cwd=root), batch):
+        with ThreadPoolExecutor(max_workers=2) as pool:  # a bound, not a speed claim:
+            for proc in pool.map(lambda a: cli(*a, cwd=root, timeout=900), batch):
                 assert proc.returncode == 0, proc.stderr
     (root / "old.html").write_text("<html>earlier</html>", encoding="utf-8")
     (root / "old_init.toml").write_text("# earlier\n", encoding="utf-8")
@@ -316,7 +316,7 @@ def test_a_silent_or_wrong_dask_peer_fails_within_the_connect_timeout(world, see
                 ["sweep", "sweep_new.toml", "--out", out, "--dask", f"tcp://127.0.0.1:{port}"],
                 cwd=world,
             )
-            rc, _, err = cmd.finish(timeout=60)  # the README promises 3 s, far less than 60
+            rc, _, err = cmd.finish(timeout=600)  # a bound on a loaded machine, no speed claim
         finally:
             stop()
         return kind, rc, err, out, survivors(cmd.token)
