@@ -7,22 +7,67 @@ off before numba is imported: with it, LLVM would vectorise ``math.atan``/``math
 lanes of a batch with other roundings in the vector body than in the scalar remainder, and a
 case's last bits would depend on its place in the batch.  Without it every lane calls the same
 libm function, so a lane's numbers do not depend on N.
+
+numba itself is imported on the first call of a kernel, not when smc_mm is imported: a process
+that never simulates (``smc-mm --help``, a refused scenario, a replay) does not pay its import
+time.  Until then a kernel is a :class:`LazyKernel`; its first call compiles it (or loads it
+from the cache), first resolving the kernels it calls through its module's globals, and puts the
+numba dispatcher in place of itself in its module; :func:`compiled` gives the dispatcher, for a
+loop that calls a kernel many times.
 """
 
 from __future__ import annotations
 
+import functools
 import os
 
 os.environ.setdefault("NUMBA_DISABLE_INTEL_SVML", "1")
 
-import numba  # noqa: E402
+__all__ = ["LazyKernel", "compiled", "njit"]
 
-__all__ = ["njit"]
+_OPTIONS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
+
+
+class LazyKernel:
+    """A function to be compiled by ``numba.njit`` on its first call (see module docs).
+
+    Attributes:
+        py_func: The Python function.
+    """
+
+    def __init__(self, func, options) -> None:
+        functools.update_wrapper(self, func)
+        self.py_func = func
+        self._options = options
+        self._dispatcher = None
+
+    def compiled(self):
+        """The numba dispatcher (compiled, or loaded from the cache, on the first call)."""
+        if self._dispatcher is None:
+            import numba
+
+            g = self.py_func.__globals__
+            for name in self.py_func.__code__.co_names:  # the kernels this one calls, first
+                value = g.get(name)
+                if isinstance(value, LazyKernel) and value is not self:
+                    g[name] = value.compiled()
+            self._dispatcher = numba.njit(**self._options)(self.py_func)
+            if g.get(self.py_func.__name__) is self:
+                g[self.py_func.__name__] = self._dispatcher
+        return self._dispatcher
+
+    def __call__(self, *args, **kwargs):
+        return self.compiled()(*args, **kwargs)
+
+
+def compiled(kernel):
+    """The numba dispatcher of a kernel (itself if it already is one)."""
+    return kernel.compiled() if isinstance(kernel, LazyKernel) else kernel
 
 
 def njit(func=None, **options):
     """``numba.njit`` with smc_mm's options (see module docs); usable bare or with options."""
-    opts = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True, **options}
+    opts = {**_OPTIONS, **options}
     if func is None:
-        return lambda f: numba.njit(**opts)(f)
-    return numba.njit(**opts)(func)
+        return lambda f: LazyKernel(f, opts)
+    return LazyKernel(func, opts)

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._jit import compiled
 from . import kernels as kn
 from .dynamics import groups
 from .layout import layout
@@ -287,14 +288,16 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
 
     W, Q, V, Qm, inp = st["W"], st["Q"], st["V"], st["Qm"], st["inp"]
     g = st["laws"][0][1]
-    step, control, P, X = g.law.step, g.law.control, g.P, g.X
+    step, control, P, X = compiled(g.law.step), g.law.control, g.P, g.X
+    control = None if control is None else compiled(control)
     E, ED, ZDD, U, S, VM, APP, ACC = (W[j] for j in (kn.E, kn.ED, kn.ZDD, kn.U, kn.S, kn.VM,
                                                       kn.APP, kn.ACC))  # fmt: skip
     planar = lay[0, 1] >= 0
     a = W[kn.A] if planar or control is not None else U
     h = cfg[0]
     nom, plant = st["nom"], st["plant"]
-    measure, tangent, clip, advance = kn.measure, kn.tangent, kn.clip, kn.advance_measure
+    measure, tangent, clip, advance = (compiled(f) for f in (kn.measure, kn.tangent, kn.clip,
+                                                              kn.advance_measure))  # fmt: skip
     Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V
     last = n - 1
     single = len(Q) == 1 and len(nom) == 1 and len(plant) == 1
