@@ -17,6 +17,7 @@ an earlier ``OUT`` as it was, and a folder smc_mm did not write is never touched
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -68,8 +69,15 @@ def case_record(case: CaseSpec, result: SimulationResult, transient: float) -> d
                 "boundary": values["boundary"],
             }
         )
-    else:
-        rec.update({"kp": values["kp"], "kd": values["kd"]})
+    else:  # every gain by its scenario key, then the string options (switching, ...)
+        rec.update(values)
+        rec.update(
+            {
+                f.name: getattr(g, f.name)
+                for f in dataclasses.fields(g)
+                if isinstance(getattr(g, f.name), str)
+            }
+        )
     rec.update(compute_metrics(result, transient).to_dict())
     return rec
 

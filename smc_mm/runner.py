@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .actuators import ActuatorLimits
-from .controllers import ComputedTorqueController, Controller, SlidingModeController
+from .controllers import Controller, law_controller
 from .errors import ConfigError
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -82,11 +82,7 @@ def prepare(scenario: Scenario) -> Prepared:
 def make_controller(spec: ControllerSpec, nominal: RobotModel) -> Controller:
     """The controller of a spec, on the nominal model (gains by name resolved on its names)."""
     spec = spec.resolved(nominal.coordinate_names)
-    if spec.law == "smc":
-        return SlidingModeController(nominal, spec.gains)
-    if spec.law == "computed_torque":
-        return ComputedTorqueController(nominal, spec.gains)
-    raise ConfigError(f"unknown control law {spec.law!r}; valid: computed_torque, smc")
+    return law_controller(spec.law, nominal, spec.gains)
 
 
 def run_case(

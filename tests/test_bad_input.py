@@ -116,7 +116,11 @@ BAD_SCENARIOS = [
     ),
     ("unknown_key_top_level", _unknown_key("nmae"), ["unknown key 'nmae'", "name"]),
     ("unknown_key_in_case", _unknown_case_key, ["unknown key 'cases[1].kk'", "lambda"]),
-    ("unknown_law", _set("controller", "law", "pid"), ["'pid'", "computed_torque, smc"]),
+    (
+        "unknown_law",
+        _set("controller", "law", "pid"),
+        ["'pid'", "adaptive_smc, computed_torque, fuzzy_smc, integral_smc, smc, super_twisting"],
+    ),
     (
         "unreachable_circle",
         _set("ee_path", "radius", 0.6),

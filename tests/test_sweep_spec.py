@@ -90,7 +90,8 @@ def test_case_ids_round_trip():
     [
         (
             "masss = [1.0]",
-            r"sweep\.masss is not a parameter.*valid: boundary, disturbance.amplitude",
+            r"sweep\.masss is not a parameter.*valid: L, alpha, beta, boundary, "
+            r"disturbance.amplitude",
         ),
         ("k = []", r"sweep\.k is an empty grid"),
         ("k = { linspace = [1.0, 2.0, 0] }", r"sweep\.k is an empty grid"),

@@ -1,6 +1,12 @@
 """Scenario sections ``[controller]`` and ``[[cases]]``: the control law and its gains.
 
-Each gain (``lambda``, ``k``, ``boundary``; ``kp``, ``kd``) is a number, a positional list (one
+``law`` names one of :data:`smc_mm.laws.LAWS` (``smc``, ``integral_smc``, ``terminal_smc``,
+``super_twisting``, ``adaptive_smc``, ``fuzzy_smc``, ``computed_torque``); the law's
+:attr:`~smc_mm.laws.Law.gain_keys` are its gain keys, and the string fields of its gains
+dataclass (``switching``, ``membership``) its option keys, so one registry serves the scenario,
+the sweep and the law itself.  A key of no law, or of another law, is refused with the valid list.
+
+Each gain (``lambda``, ``k``, ``boundary``; ``kp``, ``kd``; ...) is a number, a positional list (one
 per coordinate), or a table by coordinate name with an optional ``default``
 (``lambda = { torso_lift_joint = 20, default = 50 }``, see :mod:`.by_name`).  A table by name is
 kept in :attr:`ControllerSpec.named` and resolved against the robot's coordinates by
@@ -15,20 +21,50 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
-from ..controllers import PDGains, SmcGains
 from ..errors import ConfigError
+from ..laws import LAWS as _REGISTRY
 from .by_name import DEFAULT, read_named_numbers, resolve_by_name
 from .table import Table, checked
 
-__all__ = ["LAWS", "CaseSpec", "ControllerSpec", "default_label", "read_cases", "read_controller"]
+__all__ = [
+    "LAWS",
+    "CaseSpec",
+    "ControllerSpec",
+    "default_label",
+    "gain_fields",
+    "option_fields",
+    "read_cases",
+    "read_controller",
+]
 
-LAWS = ("computed_torque", "smc")
+LAWS = tuple(sorted(_REGISTRY))
+"""The names ``[controller] law`` accepts (:data:`smc_mm.laws.LAWS`)."""
 
-_GAIN_FIELDS = {
-    "smc": {"lambda": "lam", "k": "k", "boundary": "boundary"},
-    "computed_torque": {"kp": "kp", "kd": "kd"},
-}
+
+def gain_fields(law: str) -> dict[str, str]:
+    """Scenario key -> gains field of the numeric gains of ``law`` (its ``gain_keys``)."""
+    return dict(_REGISTRY[law].gain_keys)
+
+
+def option_fields(law: str) -> dict[str, str]:
+    """Scenario key -> gains field of the string options of ``law`` (``switching``, ...)."""
+    kind = _REGISTRY[law].gains_type
+    return {
+        f.name: f.name
+        for f in dataclasses.fields(kind)
+        if isinstance(f.default, str) and f.name not in _REGISTRY[law].gain_keys.values()
+    }
+
+
+def _all_keys() -> dict[str, tuple[str, ...]]:
+    """Every gain or option key -> the laws that have it."""
+    out: dict[str, list[str]] = {}
+    for law in LAWS:
+        for key in (*gain_fields(law), *option_fields(law)):
+            out.setdefault(key, []).append(law)
+    return {k: tuple(v) for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -36,21 +72,21 @@ class ControllerSpec:
     """Which control law, with which gains.
 
     Attributes:
-        law: ``"smc"`` or ``"computed_torque"``.
-        gains: :class:`~smc_mm.controllers.SmcGains` or :class:`~smc_mm.controllers.PDGains`;
-            a gain given by name holds its fallback here until :meth:`resolved`.
+        law: A name of :data:`LAWS`.
+        gains: That law's gains dataclass (``smc_mm.laws.LAWS[law].gains_type``); a gain
+            given by name holds its fallback here until :meth:`resolved`.
         named: Gains given by coordinate name: scenario key (``"lambda"``) -> {name: value},
             ``default`` included.
     """
 
     law: str
-    gains: SmcGains | PDGains
+    gains: Any
     named: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
 
     def gain_values(self) -> dict:
         """Each gain by its scenario key: a number, a list, or the table by name as given."""
         out = {}
-        for key, attr in _GAIN_FIELDS[self.law].items():
+        for key, attr in gain_fields(self.law).items():
             if key in self.named:
                 out[key] = dict(self.named[key])
             else:
@@ -67,7 +103,7 @@ class ControllerSpec:
         if not self.named:
             return self
         changes = {}
-        for key, attr in _GAIN_FIELDS[self.law].items():
+        for key, attr in gain_fields(self.law).items():
             if key in self.named:
                 fallback = getattr(self.gains, attr)
                 changes[attr] = resolve_by_name(
@@ -79,7 +115,7 @@ class ControllerSpec:
         """Plain data."""
         named = {
             attr: dict(self.named[key])
-            for key, attr in _GAIN_FIELDS[self.law].items()
+            for key, attr in gain_fields(self.law).items()
             if key in self.named
         }
         return {"law": self.law, **dataclasses.asdict(self.gains), **named}
@@ -108,28 +144,38 @@ def _read_gain(tab: Table, key: str, inherited, inherited_named: Mapping | None,
 
 
 def read_controller(tab: Table, defaults: ControllerSpec | None) -> ControllerSpec:
-    """A controller table; keys it leaves out come from ``defaults`` (same law) or the law's."""
+    """A controller table; keys it leaves out come from ``defaults`` (same law) or the law's.
+
+    Raises:
+        ConfigError: an unknown law, or a key of another law (both name the valid keys).
+    """
     law = tab.get("law", str, defaults.law if defaults else "smc")
     if law not in LAWS:
         raise ConfigError(
             f"{tab.source}: {tab.key('law')} {law!r} unknown; valid: {', '.join(LAWS)}"
         )
+    gains_keys, options = gain_fields(law), option_fields(law)
+    owners = _all_keys()
+    for key in tab.data:
+        if key in owners and key not in gains_keys and key not in options:
+            raise ConfigError(
+                f"{tab.source}: {tab.key(key)} is a gain of {', '.join(owners[key])}, not of law "
+                f"{law!r}; its keys: {', '.join((*gains_keys, *options))}"
+            )
     same = defaults is not None and defaults.law == law
-    base = defaults.gains if same else (SmcGains() if law == "smc" else PDGains())
+    build = _REGISTRY[law].gains_type
+    base = defaults.gains if same else build()
     base_named = defaults.named if same else {}
     named: dict[str, dict[str, float]] = {}
     values = {
         attr: _read_gain(tab, key, getattr(base, attr), base_named.get(key), named)
-        for key, attr in _GAIN_FIELDS[law].items()
+        for key, attr in gains_keys.items()
     }
-    if law == "smc":
-        values["switching"] = tab.get("switching", str, base.switching)
-        build = SmcGains
-    else:
-        build = PDGains
+    for key, attr in options.items():
+        values[attr] = tab.get(key, str, getattr(base, attr))
     gains = checked(tab.source, tab.path, lambda: build(**values))
     for key, table in named.items():  # every number of a table by name is a valid gain too
-        attr = _GAIN_FIELDS[law][key]
+        attr = gains_keys[key]
         checked(tab.source, tab.path, lambda: build(**{**values, attr: tuple(table.values())}))
     return ControllerSpec(law, gains, named)
 
@@ -149,7 +195,7 @@ def read_cases(top: Table, controller: ControllerSpec) -> tuple[CaseSpec, ...]:
 def default_label(spec: ControllerSpec) -> str:
     """A case label from its gains, e.g. ``"lambda=50, k=10"``."""
     v = spec.gain_values()
-    keys = ("lambda", "k") if spec.law == "smc" else ("kp", "kd")
+    keys = list(v)[:2] if spec.law != "smc" else ["lambda", "k"]
     return ", ".join(f"{key}={_fmt(v[key])}" for key in keys)
 
 

@@ -3,7 +3,7 @@ r"""Scenario section ``[sweep]``: grids and random draws over controller and pla
 A sweep runs the scenario once per *case*.  Each key of ``[sweep]`` other than the options
 below names a parameter and says how it varies:
 
-- a list ``k = [10, 50, 100]`` (numbers, or strings for ``switching``);
+- a list ``k = [10, 50, 100]`` (numbers, or strings for ``switching`` and ``membership``);
 - ``lambda = { linspace = [a, b, n] }``: ``n`` evenly spaced values from ``a`` to ``b``;
 - ``lambda = { logspace = [a, b, n] }``: ``n`` values from ``a`` to ``b`` evenly spaced in
   :math:`\log_{10}` (the endpoints are the values themselves, not exponents);
@@ -22,8 +22,10 @@ appear (the last varies fastest), then the sample index.  Case :math:`i` is grid
 spec and :math:`i` (every grid point sees the same draws: common random numbers).
 
 Parameter names (dotted; TOML dotted keys such as ``plant.mass_scale = [...]`` work too):
-``lambda``, ``k``, ``boundary``, ``switching`` (law ``smc``); ``kp``, ``kd`` (law
-``computed_torque``); ``plant.<p>`` and ``nominal.<p>`` for ``p`` in ``mass_scale``,
+every gain and option of the scenario's law by its scenario key (``lambda``, ``k``,
+``boundary``, ``switching`` for ``smc``; ``kp``, ``kd`` for ``computed_torque``; ``L``,
+``alpha``, ``margin`` for ``super_twisting``; ... see :data:`smc_mm.laws.LAWS`);
+``plant.<p>`` and ``nominal.<p>`` for ``p`` in ``mass_scale``,
 ``payload_mass``, ``payload_radius``, ``joint_mass_scale.<joint>``; ``initial.offset.<coordinate>``
 and ``initial.rate_offset.<coordinate>`` (added to the scenario's offsets);
 ``disturbance.<p>`` for ``p`` in ``constant``, ``amplitude``, ``frequency``, ``phase``,
@@ -45,17 +47,28 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..memory import check_fits
+from .controller import LAWS, gain_fields, option_fields
 from .table import Table
 
 __all__ = [
     "DISTRIBUTIONS",
     "GRIDS",
+    "LAW_PARAMETERS",
     "PARAMETERS",
+    "STRING_PARAMETERS",
     "Draw",
     "GridAxis",
     "SweepSpec",
     "read_sweep",
 ]
+
+
+def _law_keys(strings: bool = False) -> set[str]:
+    keys: set[str] = set()
+    for law in LAWS:
+        keys |= set(option_fields(law)) if strings else {*gain_fields(law), *option_fields(law)}
+    return keys
+
 
 GRIDS = ("linspace", "logspace")
 DISTRIBUTIONS = ("loguniform", "normal", "uniform")
@@ -65,30 +78,34 @@ OPTIONS = ("chunk", "keep", "samples", "seed")
 #: parameters dict, results-table row and chunk record) and per swept parameter of a case.
 BYTES_PER_VALUE, BYTES_PER_CASE, BYTES_PER_PARAMETER = 48, 512, 128
 
+#: The controller's parameters: every gain and string option of every law of
+#: :data:`smc_mm.laws.LAWS` (a sweep checks that the scenario's law has them).
+LAW_PARAMETERS = tuple(sorted(_law_keys()))
+#: The string-valued ones (``switching``, ``membership``).
+STRING_PARAMETERS = tuple(sorted(_law_keys(strings=True)))
 #: Fixed parameter names; the patterns below add per-joint and per-coordinate ones.
-PARAMETERS = (
-    "boundary",
-    "disturbance.amplitude",
-    "disturbance.bandwidth",
-    "disturbance.constant",
-    "disturbance.frequency",
-    "disturbance.noise_std",
-    "disturbance.phase",
-    "disturbance.seed",
-    "k",
-    "kd",
-    "kp",
-    "lambda",
-    "nominal.mass_scale",
-    "nominal.payload_mass",
-    "nominal.payload_radius",
-    "plant.mass_scale",
-    "plant.payload_mass",
-    "noise.q_std",
-    "noise.seed",
-    "noise.v_std",
-    "plant.payload_radius",
-    "switching",
+PARAMETERS = tuple(
+    sorted(
+        (
+            *LAW_PARAMETERS,
+            "disturbance.amplitude",
+            "disturbance.bandwidth",
+            "disturbance.constant",
+            "disturbance.frequency",
+            "disturbance.noise_std",
+            "disturbance.phase",
+            "disturbance.seed",
+            "nominal.mass_scale",
+            "nominal.payload_mass",
+            "nominal.payload_radius",
+            "plant.mass_scale",
+            "plant.payload_mass",
+            "noise.q_std",
+            "noise.seed",
+            "noise.v_std",
+            "plant.payload_radius",
+        )
+    )
 )
 PATTERNS = (
     "plant.joint_mass_scale.<joint>",
@@ -241,7 +258,7 @@ def _read_values(where: str, name: str, value) -> GridAxis | Draw:
     if isinstance(value, list):
         if not value:
             raise ConfigError(f"{where}: sweep.{name} is an empty grid; give at least one value")
-        strings = name == "switching"
+        strings = name in STRING_PARAMETERS
         ok = all(isinstance(x, str) for x in value) if strings else all(map(_number, value))
         if not ok:
             want = "strings" if strings else "finite numbers"

@@ -14,13 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..batch import BatchCase
-from ..controllers import PDGains, SmcGains
 from ..errors import ConfigError
 from ..robot import ModelVariant
 from ..robustness import Disturbance, MeasurementNoise
 from ..scenario import Scenario
 from ..scenario.by_name import resolve_by_name
-from ..scenario.sweep import SweepSpec
+from ..scenario.controller import LAWS, gain_fields, option_fields
+from ..scenario.sweep import LAW_PARAMETERS, SweepSpec
 
 __all__ = [
     "SweepCase",
@@ -33,8 +33,6 @@ __all__ = [
     "sweep_cases",
 ]
 
-_SMC = {"lambda": "lam", "k": "k", "boundary": "boundary", "switching": "switching"}
-_PD = {"kp": "kp", "kd": "kd"}
 _VARIANT = ("mass_scale", "payload_mass", "payload_radius")
 
 
@@ -109,13 +107,13 @@ def check_parameters(scenario: Scenario, spec: SweepSpec, coordinates, joints) -
         ConfigError: one line naming the parameter and what would be valid.
     """
     law = scenario.controller.law
+    mine = _law_parameters(law)
     for name in spec.names:
-        mine = _SMC if law == "smc" else _PD
-        other = _PD if law == "smc" else _SMC
-        if name in other:
+        if name in LAW_PARAMETERS and name not in mine:
+            owners = [other for other in LAWS if name in _law_parameters(other)]
             raise ConfigError(
-                f"{scenario.source}: sweep.{name} is a gain of another law; the scenario's law "
-                f"{law!r} has gains {', '.join(mine)}"
+                f"{scenario.source}: sweep.{name} is a gain of another law ({', '.join(owners)}); the "
+                f"scenario's law {law!r} has gains {', '.join(mine)}"
             )
         parts = name.split(".")
         per_coord = parts[0] == "initial" or (
@@ -131,6 +129,11 @@ def check_parameters(scenario: Scenario, spec: SweepSpec, coordinates, joints) -
                 f"{scenario.source}: sweep.{name}: unknown joint {parts[2]!r}; "
                 f"joints: {', '.join(joints)}"
             )
+
+
+def _law_parameters(law: str) -> dict[str, str]:
+    """Sweep name -> gains field of every gain and option of ``law``."""
+    return {**gain_fields(law), **option_fields(law)}
 
 
 def _variant(base: ModelVariant, params: dict, prefix: str) -> ModelVariant:
@@ -190,13 +193,9 @@ def batch_case(scenario: Scenario, case: SweepCase, coordinates) -> BatchCase:
     """
     p = case.params
     spec = scenario.controller.resolved(coordinates)
-    if isinstance(spec.gains, SmcGains):
-        changes = {_SMC[k]: v for k, v in p.items() if k in _SMC}
-        gains = dataclasses.replace(spec.gains, **changes) if changes else spec.gains
-    else:
-        assert isinstance(spec.gains, PDGains)
-        changes = {_PD[k]: v for k, v in p.items() if k in _PD}
-        gains = dataclasses.replace(spec.gains, **changes) if changes else spec.gains
+    fields = _law_parameters(spec.law)
+    changes = {fields[k]: v for k, v in p.items() if k in fields}
+    gains = dataclasses.replace(spec.gains, **changes) if changes else spec.gains
     return BatchCase(
         law=spec.law,
         gains=gains,
