@@ -112,8 +112,8 @@ def check_parameters(scenario: Scenario, spec: SweepSpec, coordinates, joints) -
         if name in LAW_PARAMETERS and name not in mine:
             owners = [other for other in LAWS if name in _law_parameters(other)]
             raise ConfigError(
-                f"{scenario.source}: sweep.{name} is a gain of another law ({', '.join(owners)}); the "
-                f"scenario's law {law!r} has gains {', '.join(mine)}"
+                f"{scenario.source}: sweep.{name} is a gain of another law "
+                f"({', '.join(owners)}); the scenario's law {law!r} has gains {', '.join(mine)}"
             )
         parts = name.split(".")
         per_coord = parts[0] == "initial" or (
