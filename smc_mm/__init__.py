@@ -54,6 +54,14 @@ from .errors import (
     ViewerError,
 )
 from .ik import IKOptions
+from .laws import (
+    LAWS,
+    AdaptiveSmcGains,
+    FuzzySmcGains,
+    IntegralSmcGains,
+    SuperTwistingGains,
+    TerminalSmcGains,
+)
 from .metrics import TrackingMetrics, compute_metrics
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -76,9 +84,11 @@ from .trajectories import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "LAWS",
     "PAPER_ARM_LIMITS",
     "SWITCHING_FUNCTIONS",
     "ActuatorLimits",
+    "AdaptiveSmcGains",
     "ArcPath",
     "ArgumentTypeError",
     "BatchCase",
@@ -90,7 +100,9 @@ __all__ = [
     "ExecutorError",
     "FigureEightPath",
     "FrameError",
+    "FuzzySmcGains",
     "IKOptions",
+    "IntegralSmcGains",
     "JointReference",
     "LineSegmentPath",
     "MeasurementNoise",
@@ -110,6 +122,8 @@ __all__ = [
     "SmcMmError",
     "SplinePath",
     "StraightLinePath",
+    "SuperTwistingGains",
+    "TerminalSmcGains",
     "TorqueSpeedLimit",
     "TrackingMetrics",
     "UnreachableError",

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .actuators import ActuatorLimits
-from .controllers import Controller, law_controller
+from .batch import BatchCase
+from .controllers import Controller
 from .errors import ConfigError
 from .reference import JointReference, joint_reference
 from .result import SimulationResult
@@ -82,7 +83,7 @@ def prepare(scenario: Scenario) -> Prepared:
 def make_controller(spec: ControllerSpec, nominal: RobotModel) -> Controller:
     """The controller of a spec, on the nominal model (gains by name resolved on its names)."""
     spec = spec.resolved(nominal.coordinate_names)
-    return law_controller(spec.law, nominal, spec.gains)
+    return BatchCase(spec.law, spec.gains).controller(nominal)
 
 
 def run_case(

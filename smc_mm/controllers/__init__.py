@@ -2,14 +2,14 @@
 
 - :class:`SlidingModeController`: the paper's sliding-mode law with a choice of switching function.
 - :class:`ComputedTorqueController`: a computed-torque PD baseline.
-- :func:`law_controller`: any law of :data:`smc_mm.laws.LAWS` (the sliding-mode family).
+- any other law of :data:`smc_mm.laws.LAWS` runs as a :class:`LawController`
+  (:meth:`smc_mm.batch.BatchCase.controller` builds it).
 """
 
 from __future__ import annotations
 
 from .base import Controller, LawController
 from .computed_torque import ComputedTorqueController, PDGains
-from .family import controller_class, law_controller
 from .smc import SlidingModeController, SmcGains
 
 __all__ = [
@@ -19,6 +19,4 @@ __all__ = [
     "PDGains",
     "SlidingModeController",
     "SmcGains",
-    "controller_class",
-    "law_controller",
 ]
