@@ -358,8 +358,9 @@ def _command(k, st, IN, R, lay, cfg, cols, rolling, ref_rows):
     h = cfg[0]
     for _, g in st["laws"]:
         if g.law is None:  # a generic controller (simulate only: one lane)
-            W[kn.TAU, 0] = g.compute(Qm[0], W[kn.VM, 0].copy(), R[0, k], R[1, k], R[2, k])
-            W[kn.S, 0] = np.asarray(getattr(g.compute.__self__, "sliding", np.nan), float)
+            W[kn.TAU, 0] = g.compute(Qm[0].copy(), W[kn.VM, 0].copy(), R[0, k], R[1, k], R[2, k])
+            owner = getattr(g.compute, "__self__", None)
+            W[kn.S, 0] = np.asarray(getattr(owner, "sliding", np.nan), dtype=float)
             return W[kn.TAU]
         if g.Xh is not None:
             g.Xh[g.gids, k] = g.X
