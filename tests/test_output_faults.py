@@ -43,6 +43,7 @@ CASE_FILES = ("result.npz", "paths.png", "torques.png", "angles.png", "errors.pn
 FILE_STEPS = [f"{c}/{f}" for c in NEW_CASES for f in CASE_FILES] + [
     "summary.png",
     "metrics.json",
+    "report.html",
     MARKER,
 ]
 REAL_RUN_CASES = runner.run_cases
@@ -292,7 +293,7 @@ def test_a_signal_during_the_swap_waits_for_it(scenarios, out, monkeypatch, caps
     assert fault.fired and code == 143
     assert capsys.readouterr().err.splitlines() == ["error: interrupted (SIGTERM)"]
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        [*NEW_CASES, MARKER, "metrics.json", "summary.png"]
+        [*NEW_CASES, MARKER, "metrics.json", "summary.png", "report.html"]
     )
     assert leftovers(out) == []
 
@@ -302,7 +303,7 @@ def test_a_successful_run_replaces_the_whole_folder(scenarios, out, capsys):
     assert main(run_new(scenarios)) == 0
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     expected = {f"{c}/{f}" for c in NEW_CASES for f in CASE_FILES}
-    assert names == expected | {"summary.png", "metrics.json", MARKER}
+    assert names == expected | {"summary.png", "metrics.json", "report.html", MARKER}
     doc = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
     assert [c["dir"] for c in doc["cases"]] == list(NEW_CASES)
     assert json.loads((out / MARKER).read_text(encoding="utf-8"))["command"] == "run"
