@@ -202,3 +202,24 @@ def test_fuzzy_rule_grid_is_configurable_and_gaussian_works():
     assert fuzzy.X.shape[2] == 12
     # measured 8.3e-4 against 2.4e-3: the wider Gaussian sets learn more slowly than 5 x 5
     assert np.sqrt(np.mean(fuzzy.e[tail] ** 2)) < np.sqrt(np.mean(classic.e[tail] ** 2)) / 2.0
+
+
+def test_plestan_band_alone_shrinks_a_too_large_sampled_gain():
+    """eps > 0, no leakage, sign switching at h = 1e-3: inside the band the sampled chattering
+    |s| ~ h k / 2 makes -gamma |s| shrink k from 15 (measured 9.8 after 4 s; without the term
+    the gain could not decrease at all), while the surface holds (|s| < eps)."""
+    gains = AdaptiveSmcGains(
+        lam=LAM,
+        gamma=200.0,
+        eps=0.05,
+        leak=0.0,
+        k0=15.0,
+        k_min=0.5,
+        k_max=20.0,
+        switching="sign",
+        boundary=1.0,
+    )
+    r = H.run(AdaptiveSmc, gains, T=4.0, h=1e-3, e0=0.0, delta=_constant)
+    k = r.X[:, 0, 0, 0]
+    assert k[-1] < 12.0 and np.all(np.diff(k) <= 0.0)
+    assert np.abs(r.s[r.t > 1.0, 0, 0]).max() < 0.05
