@@ -223,3 +223,22 @@ def test_plestan_band_alone_shrinks_a_too_large_sampled_gain():
     k = r.X[:, 0, 0, 0]
     assert k[-1] < 12.0 and np.all(np.diff(k) <= 0.0)
     assert np.abs(r.s[r.t > 1.0, 0, 0]).max() < 0.05
+
+
+def test_adaptive_gain_never_falls_below_its_lower_bound():
+    """In the band a fast decrease (gamma |s| h = 5 per step here) would drive k negative; the
+    clip holds it at k_min, and it never goes below (and never above k_max)."""
+    gains = AdaptiveSmcGains(
+        lam=LAM,
+        gamma=1e4,
+        eps=1.0,
+        leak=0.0,
+        k0=1.0,
+        k_min=0.5,
+        k_max=20.0,
+        switching="sign",
+        boundary=1.0,
+    )
+    r = H.run(AdaptiveSmc, gains, T=0.05, h=1e-3, e0=0.1, delta=_constant)
+    k = r.X[:, 0, 0, 0]
+    assert k.min() == 0.5 and np.all(k >= 0.5) and np.all(k <= 20.0)
