@@ -61,6 +61,7 @@ def expected_files(n_cases: int, options: list[str]) -> set[str]:
     per_case += [] if "--no-figures" in options else list(FIGURES)
     per_case += [] if "--no-replay" in options else ["replay.html"]
     files = {f"{c}/{f}" for c in CASES[n_cases] for f in per_case} | {"metrics.json", MARKER}
+    files |= set() if "--no-report" in options else {"report.html"}
     return files | (set() if "--no-figures" in options else {"summary.png"})
 
 
