@@ -11,9 +11,10 @@ each record
   spec gives that case (:func:`~smc_mm.sweep.cases.sweep_cases`);
 - ``status`` one of ``ok``, ``diverged``, ``invalid``; ``message`` a string, empty when
   ``ok``; ``diverged_at_s`` a number, NaN unless ``diverged``;
-- every metric a finite number, except ``velocity_limit.<joint>``, NaN for a joint without a
-  limit (the metrics of a run that did not diverge are finite: see
-  :func:`~smc_mm.metrics.compute_metrics`).
+- every metric a finite number, except those :func:`~smc_mm.metrics.compute_metrics` gives as
+  ``None`` when they do not apply (written as NaN): ``velocity_limit.<joint>`` and
+  ``effort_limit.<joint>`` for a joint without that URDF limit, and ``orientation_*`` when no
+  orientation is held (the other metrics of a run that did not diverge are finite).
 
 (The marker's SHA-256 of each chunk catches any other change; see :mod:`.store`.)
 """
@@ -28,8 +29,14 @@ from .cases import SweepCase
 __all__ = ["STATUSES", "RecordRules", "chunk_problem", "record_problem"]
 
 STATUSES = ("ok", "diverged", "invalid")
-#: Metric column prefixes whose value may be NaN in an ``ok`` record (no limit given).
-MAY_BE_NAN = ("velocity_limit.",)
+#: Metric column prefixes whose value may be NaN in an ``ok`` record (no limit given, no
+#: orientation held): the metrics ``compute_metrics`` gives as ``None`` when they do not apply.
+MAY_BE_NAN = (
+    "velocity_limit.",
+    "effort_limit.",
+    "orientation_rms_error_rad",
+    "orientation_max_error_rad",
+)
 
 
 @dataclass(frozen=True)
