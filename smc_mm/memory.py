@@ -10,10 +10,12 @@ floats: the time; the configuration; the reference :math:`z_d, \dot z_d, \ddot z
 recorded :math:`v, z, \dot z`, commanded, applied and limit torques, sliding variables and
 the error (11 more of width :math:`n_v`); the end-effector and base targets with their
 derivatives and the recorded end-effector and base poses (30).  The peak is
-:data:`PEAK_FACTOR` times :math:`8 N n_f` bytes: the loop holds one small array object per
-step before stacking them, the reference is also kept as Python floats, and the result is
-assembled from temporaries (measured with ``tracemalloc`` on the paper's robot and the fixed
-2R arm: 2.1 to 2.5 for 2-8 s runs; 2.3 to 2.7 with a disturbance and measurement noise).
+:data:`PEAK_FACTOR` times :math:`8 N n_f` bytes: the law engine preallocates its histories
+(:mod:`smc_mm.engine`), so the peak is the stored result plus the temporaries of its assembly
+(measured with ``tracemalloc`` on the paper's robot with a disturbance and measurement noise,
+kernels already compiled: 1.06 to 1.14 for 2-8 s runs).  The first run of a process also
+compiles (or loads from the cache) the engine's numba kernels, a one-off cost that does not
+grow with the run and is not counted here.
 """
 
 from __future__ import annotations
@@ -30,8 +32,8 @@ __all__ = [
     "run_memory",
 ]
 
-PEAK_FACTOR = 3.0
-"""Peak bytes of a run per 8-byte float stored (measured 2.1-2.7, with a margin)."""
+PEAK_FACTOR = 1.5
+"""Peak bytes of a run per 8-byte float stored (measured 1.06-1.14, with a margin)."""
 
 
 def floats_per_sample(nq: int, nv: int) -> int:

@@ -174,10 +174,18 @@ def test_duration_that_cannot_fit_is_refused_while_reading(tmp_path, monkeypatch
 
 
 def test_memory_estimate_bounds_the_measured_peak(tmp_path):
-    """The estimate of a 2 s run is above the peak tracemalloc measures, and within 2x of it."""
+    """The estimate of a 2 s run is above the peak tracemalloc measures, and within 2x of it.
+
+    A short run first compiles (or loads) the engine's kernels, a one-off cost per process that
+    the estimate leaves out (see smc_mm.memory).
+    """
     data = copy.deepcopy(FULL)
-    data["simulation"]["duration"] = 2.0
     data.pop("cases")
+    warm_data = copy.deepcopy(data)
+    warm_data["simulation"]["duration"] = 1.1  # just past the default 1 s metrics transient
+    warm = load_scenario(_write(tmp_path, warm_data, "warm"))
+    run_case(warm, warm.case_list()[0], prepare(warm))
+    data["simulation"]["duration"] = 2.0
     scenario = load_scenario(_write(tmp_path, data))
     gc.collect()
     tracemalloc.start()
