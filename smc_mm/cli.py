@@ -7,6 +7,7 @@ Commands::
     smc-mm replay RESULT [--html FILE]    live meshcat replay, or a standalone HTML file
     smc-mm sweep SCENARIO.toml --out DIR  a [sweep] of gains / plant errors (resumable)
     smc-mm payload SCENARIO.toml --out DIR    largest payload per gain case
+    smc-mm compare SCENARIO.toml --out DIR  controllers of [compare] under the same draws
     smc-mm init [NAME] [--out FILE]       a packaged scenario file to start your own from
     smc-mm --version
 
@@ -80,6 +81,9 @@ def _parser() -> argparse.ArgumentParser:
     from .sweep.cli import add_sweep_parsers
 
     add_sweep_parsers(sub)
+    from .compare.cli import add_compare_parser
+
+    add_compare_parser(sub)
     add_init_parser(sub)
     return parser
 

@@ -30,6 +30,7 @@ from ..robot import ModelVariant
 from ..robustness import Disturbance, MeasurementNoise
 from ..simulator import SimulationConfig
 from ..trajectories import EndEffectorPath
+from .compare import CompareSpec, read_compare
 from .controller import CaseSpec, ControllerSpec, default_label, read_cases, read_controller
 from .diff_drive import read_diff_drive
 from .ik import read_ik
@@ -74,6 +75,7 @@ class Scenario:
     cases: tuple[CaseSpec, ...] = ()
     sweep: SweepSpec | None = None
     payload: PayloadSpec | None = None
+    compare: CompareSpec | None = None
     base_dir: Path | None = None
     robot: RobotSpec | None = None
     source: str = "<dict>"
@@ -165,6 +167,7 @@ def scenario_from_dict(
     cases = read_cases(top, controller)
     sweep = read_sweep(top.sub("sweep"))
     payload = read_payload(top.sub("payload"), simulation)
+    compare = read_compare(top.sub("compare"))
     top.finish()
     return Scenario(
         name=name,
@@ -187,6 +190,7 @@ def scenario_from_dict(
         cases=cases,
         sweep=sweep,
         payload=payload,
+        compare=compare,
         base_dir=base_dir,
         robot=robot,
         source=source,
