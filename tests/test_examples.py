@@ -40,6 +40,11 @@ SWEEP_TOMLS = {
     "paper_gain_map.toml": ("heatmaps.png", "pareto.png"),
     "mass_error_mc.toml": ("montecarlo.png", "pareto.png"),
 }
+# The example compare files (run by `smc-mm compare`): the controllers each races.
+COMPARE_TOMLS = {
+    "compare_paper.toml": 7,
+    "compare_tiago.toml": 4,
+}
 # The robot scenario files (TIAGo, UR5, Panda): run short by tests/test_robot_examples.py;
 # PR2's by tests/test_pr2_example.py.
 ROBOT_TOMLS = (
@@ -57,7 +62,7 @@ def test_every_example_is_listed():
     scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
     tomls = sorted(p.name for p in EXAMPLES.glob("*.toml"))
     assert scripts == sorted(PROMISED)
-    assert tomls == sorted([*TOML_REPLAY, *ROBOT_TOMLS, *SWEEP_TOMLS])
+    assert tomls == sorted([*TOML_REPLAY, *ROBOT_TOMLS, *SWEEP_TOMLS, *COMPARE_TOMLS])
     readme = (EXAMPLES / "README.md").read_text(encoding="utf-8")
     for name in scripts + tomls:
         assert f"`{name}`" in readme, name
@@ -100,7 +105,7 @@ def test_example_script_runs(name, tmp_path):
     assert not list(out.rglob("*.tmp*"))
 
 
-@pytest.mark.parametrize("name", sorted([*TOML_REPLAY, *ROBOT_TOMLS, *SWEEP_TOMLS]))
+@pytest.mark.parametrize("name", sorted([*TOML_REPLAY, *ROBOT_TOMLS, *SWEEP_TOMLS, *COMPARE_TOMLS]))
 def test_example_scenario_is_documented(name):
     """The file starts with a comment block, loads, and has a description."""
     path = EXAMPLES / name
@@ -153,3 +158,32 @@ def test_example_sweep_runs(name, tmp_path, cli):
     for kept in summary["kept"]:
         assert kept["reproduced"] is True
         assert (out / kept["result_file"]).is_file()
+
+
+@pytest.mark.parametrize("name", sorted(COMPARE_TOMLS))
+def test_example_compare_runs(name, tmp_path, cli):
+    """`smc-mm compare` on the example (0.3 s, 3 draws) writes its league, json and figures."""
+    text = (EXAMPLES / name).read_text(encoding="utf-8")
+    for key in ("duration", "transient", "samples"):
+        assert f"\n{key} = " in text, key
+    lines = []
+    for line in text.splitlines():
+        key = line.split("=")[0].strip()
+        value = {"duration": "0.3", "transient": "0.1", "samples": "3"}.get(key)
+        lines.append(f"{key} = {value}" if value else line)
+    short = tmp_path / name
+    short.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out = tmp_path / "out"
+    proc = cli("compare", short, "--out", out, "--quiet", timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((out / "compare.json").read_text(encoding="utf-8"))
+    assert (
+        len(doc["league"])
+        == COMPARE_TOMLS[name]
+        == len(load_scenario(EXAMPLES / name).compare.controllers)
+    )
+    assert all(r["draws"] == 3 for r in doc["league"])
+    for fig in ("compare_metrics.png", "compare_traces.png"):
+        assert (out / fig).read_bytes()[:8] == PNG
+    for f in ("league.csv", "league.parquet", "draws.parquet"):
+        assert (out / f).is_file()
