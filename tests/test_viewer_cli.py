@@ -6,6 +6,7 @@ import argparse
 import socket
 import sys
 
+import numpy as np
 import pytest
 from test_viewer_scene import synthetic_result
 
@@ -133,6 +134,17 @@ def test_non_positive_speed_or_fps(result_file, option):
     """--speed and --fps must be positive."""
     with pytest.raises(ConfigError, match=f"{option} must be a positive"):
         run_replay(parse(str(result_file), option, "0", "--no-wait"))
+
+
+def test_a_playback_longer_than_a_day_is_refused_before_serving(result_file):
+    """--speed bounds the live loop: one pass of the run must end within a day of wall time."""
+    from smc_mm.result import SimulationResult
+
+    duration = float(np.ptp(SimulationResult.load(result_file).t))
+    slow = duration / 86400.0 / 2  # two days of playback
+    with pytest.raises(ConfigError, match=r"--speed .* would play this .* s run") as exc:
+        run_replay(parse(str(result_file), "--speed", repr(slow), "--no-wait"))
+    assert f"--speed >= {duration / 86400.0:.3g}" in one_line_error(exc)
 
 
 def test_meshcat_not_importable(result_file, monkeypatch):

@@ -225,3 +225,17 @@ def test_animation_keyframes_follow_closed_form_kinematics(result):
     assert [v for _, v in toggles] == [False, True, False]
     np.testing.assert_allclose([tt for tt, _ in toggles], [0.0, 0.8, 1.25], atol=1e-9)
     assert animation["options"] == {"play": True, "repetitions": 1}
+
+
+def test_frame_indices_never_exceed_the_samples_whatever_the_fps():
+    """An fps far above the sample rate shows every sample once, without a frame grid of its size.
+
+    At 1e15 fps a 1 s run would be a grid of 1e15 frames (8 PB); the frames are the samples.
+    """
+    from smc_mm.viewer.scene import frame_indices
+
+    t = np.arange(1001) * 1e-3
+    assert np.array_equal(frame_indices(t, 1e15), np.arange(t.size))
+    assert np.array_equal(frame_indices(t, 1000.0), np.arange(t.size))
+    sub = frame_indices(t, 10.0)  # below the sample rate: every 100th sample
+    assert np.array_equal(sub, np.arange(0, 1001, 100))

@@ -78,7 +78,8 @@ def run_replay(args: argparse.Namespace) -> int:
         ResultFileError: the result file is missing or unreadable, or its robot cannot be
             rebuilt.
         ViewerError: meshcat is missing, the port is busy, or the server failed.
-        ConfigError: a non-positive ``--speed`` or ``--fps``, or a bad ``--port``.
+        ConfigError: a non-positive ``--speed`` or ``--fps``, a ``--speed`` so slow that one
+            pass would outlast a day, or a bad ``--port``.
     """
     from ..overlap import refuse_output_onto_inputs
     from ..result import SimulationResult
@@ -104,8 +105,10 @@ def run_replay(args: argparse.Namespace) -> int:
         print(f"wrote {path} ({size / 1e6:.2f} MB, {len(result.t)} samples at {fps:g} fps)")
         return 0
 
-    from .replay import Replayer
+    from .replay import Replayer, check_playback
     from .server import MeshcatServer, check_port_free
+
+    check_playback(float(result.t[-1] - result.t[0]), speed)
 
     if args.port is not None:
         check_port_free(args.port)

@@ -19,6 +19,26 @@ from .scene import ReplayScene
 __all__ = ["Replayer", "replay"]
 
 
+MAX_PLAYBACK_S = 86400.0
+"""Longest live playback [s of wall time] ``smc-mm replay`` accepts: one day (one pass)."""
+
+
+def check_playback(duration: float, speed: float) -> None:
+    """Refuse a ``--speed`` whose one pass over ``duration`` [s] would outlast a day.
+
+    Raises:
+        ConfigError: the playback would take longer than :data:`MAX_PLAYBACK_S` (the message
+            gives the slowest valid speed).
+    """
+    if duration > 0 and duration / speed > MAX_PLAYBACK_S:
+        slowest = duration / MAX_PLAYBACK_S
+        raise ConfigError(
+            f"--speed {speed:g} would play this {duration:g} s run for {duration / speed:.3g} s "
+            f"of wall time; the longest playback is {MAX_PLAYBACK_S:g} s (one day): use "
+            f"--speed >= {slowest:.3g}"
+        )
+
+
 def check_positive(name: str, value: float) -> float:
     value = float(value)
     if not np.isfinite(value) or value <= 0:

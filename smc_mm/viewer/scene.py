@@ -122,6 +122,8 @@ def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
 
     Frame j shows the last sample at or before ``t[0] + j / fps`` (j = 0 .. floor(T fps), with
     T = t[-1] - t[0]); the last sample is always included, so the replay ends on the final state.
+    An ``fps`` of more frames than there are samples shows every sample: the frame grid is never
+    larger than the run (``--fps 1e12`` allocates nothing more than ``--fps`` at the control rate).
 
     Raises:
         ConfigError: fps is not a positive finite number.
@@ -132,6 +134,8 @@ def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
     if t.size == 0:
         return np.zeros(0, dtype=np.intp)
     span = t[-1] - t[0]
+    if span * fps + 1.0 >= t.size:  # at least one frame per sample: every sample
+        return np.arange(t.size, dtype=np.intp)
     grid = t[0] + np.arange(int(np.floor(span * fps + 1e-9)) + 1) / fps
     idx = np.searchsorted(t, grid + 1e-9 * max(1.0, abs(t[-1])), side="right") - 1
     idx = np.unique(np.clip(idx, 0, t.size - 1))
