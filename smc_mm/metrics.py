@@ -112,6 +112,63 @@ class TrackingMetrics:
         """One short line per joint that left its URDF position range, speed or effort."""
         return limit_violations(self.to_dict())
 
+    def to_dataframe(self):
+        """The per-coordinate numbers as a pandas DataFrame, one row per tracked coordinate.
+
+        Index ``coordinate`` (:attr:`coordinate_names`); columns ``rms_error``,
+        ``max_error``, ``effort_rms`` (the ``coordinate_*`` lists), then every per-joint list
+        (``joint_rms_error``, ``chattering_index``, ``saturation_margin``, ...) under its own
+        name, NaN on the rows of coordinates that are not arm joints (a planar base's x, y,
+        yaw).  The run-wide numbers (``transient``, ``ee_rms_error_m``, ``ee_max_error_m``,
+        ``orientation_*``) are in ``df.attrs``.
+        """
+        import pandas as pd
+
+        d = self.to_dict()
+        rows = list(self.coordinate_names)
+        cols = {
+            "rms_error": self.coordinate_rms_error,
+            "max_error": self.coordinate_max_error,
+            "effort_rms": self.coordinate_effort_rms,
+        }
+        where = {name: rows.index(name) for name in self.joint_names if name in rows}
+        for key, values in d.items():
+            if key in _PER_JOINT:
+                col = np.full(len(rows), np.nan)
+                for name, value in zip(self.joint_names, values):
+                    if name in where:
+                        col[where[name]] = np.nan if value is None else float(value)
+                cols[key] = col
+        df = pd.DataFrame(cols, index=pd.Index(rows, name="coordinate"))
+        df.attrs.update({k: d[k] for k in _RUN_WIDE})
+        return df
+
+
+_RUN_WIDE = (
+    "transient",
+    "ee_rms_error_m",
+    "ee_max_error_m",
+    "orientation_rms_error_rad",
+    "orientation_max_error_rad",
+)
+_PER_JOINT = (
+    "joint_rms_error",
+    "joint_max_error",
+    "chattering_index",
+    "chattering_index_steady",
+    "saturation_margin",
+    "saturated_fraction",
+    "control_effort_rms",
+    "velocity_limit",
+    "time_above_velocity_limit_s",
+    "peak_speed_ratio",
+    "position_limit_excursion",
+    "time_outside_position_limits_s",
+    "effort_limit",
+    "time_above_effort_s",
+    "peak_effort_ratio",
+)
+
 
 def limit_violations(record: Mapping) -> list[str]:
     """The limit lines of a metrics record (a :meth:`TrackingMetrics.to_dict` or metrics.json)."""

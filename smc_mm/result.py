@@ -252,6 +252,66 @@ class SimulationResult:
             check_against_robot(result, robot, path)
         return result
 
+    # -- notebooks ---------------------------------------------------------------------
+    def to_dataframe(self):
+        """The time series as a pandas DataFrame (:func:`~smc_mm.result_frames.result_dataframe`).
+
+        One row per control instant; columns ``t``, ``z.<coordinate>``, ``z_ref.<coordinate>``,
+        ``e.<coordinate>``, ``tau_applied.<coordinate>``, ..., ``ee.x`` .. ``ee.z``,
+        ``ee_ref.*``, ``ee_error``, ``base.*``, ``base_ref.*``.
+        """
+        from .result_frames import result_dataframe
+
+        return result_dataframe(self)
+
+    def plot(self, kind: str = "errors", **kwargs):
+        """Draw one figure of the run and return it (never shown; see :mod:`smc_mm.plotting`).
+
+        Args:
+            kind: ``"errors"`` (end-effector and joint errors, sliding variables),
+                ``"paths"``, ``"torques"`` or ``"angles"``.
+            **kwargs: Passed to the plotting function (``title``, ``fig`` / ``ax``, ...).
+
+        Returns:
+            The matplotlib figure.
+
+        Raises:
+            ConfigError: ``kind`` is not one of the four.
+        """
+        from .plotting import case
+
+        makers = {
+            "errors": case.plot_errors,
+            "paths": case.plot_paths,
+            "torques": case.plot_torques,
+            "angles": case.plot_angles,
+        }
+        if kind not in makers:
+            raise ConfigError(f"plot kind {kind!r} is not one of {sorted(makers)}")
+        return makers[kind](self, **kwargs)
+
+    def show(self, path: str | Path | None = None, fps: float = 30.0, height: int = 480):
+        """Show the 3D replay in the current Jupyter cell, or write it as an HTML file.
+
+        Inside a notebook kernel (and without ``path``) the standalone meshcat replay is
+        displayed in an ``<iframe>`` and None is returned; otherwise the page is written to
+        ``path`` (default: a fresh temporary file) and its path returned.  No server is
+        started (see :mod:`smc_mm.viewer.notebook`).
+
+        Raises:
+            ResultFileError: the robot cannot be rebuilt.
+            ViewerError: meshcat is missing, or a URDF visual cannot be drawn.
+        """
+        from .viewer.notebook import show_replay
+
+        return show_replay(self, path=path, fps=fps, height=height)
+
+    def _repr_html_(self) -> str:
+        """The notebook summary: robot, law and gains, ee RMS error, limits hit."""
+        from .result_frames import summary_html
+
+        return summary_html(self)
+
     def __repr__(self) -> str:
         n = len(self.t)
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if n else "empty"

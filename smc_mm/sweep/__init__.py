@@ -8,6 +8,7 @@
   ends a worker when its sweep ends;
 - :mod:`.progress`: a tqdm bar on a terminal, plain lines otherwise;
 - :mod:`.summary`: the results table and ``summary.json``;
+- :mod:`.results`: :func:`load` reads a finished sweep's table back as a DataFrame;
 - :mod:`.run`: ``smc-mm sweep`` end to end;  :mod:`.payload`: ``smc-mm payload``.
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 from .cases import SweepCase, case_id, case_index, sweep_cases
 from .engine import SweepContext, run_chunk
+from .results import load
 from .run import run_sweep
 
 __all__ = [
@@ -22,6 +24,7 @@ __all__ = [
     "SweepContext",
     "case_id",
     "case_index",
+    "load",
     "run_chunk",
     "run_sweep",
     "sweep_cases",
