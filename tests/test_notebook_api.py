@@ -147,8 +147,9 @@ def test_show_in_a_notebook_displays_an_iframe(result, monkeypatch):
     assert result.show(fps=10) is None
     (obj,) = shown
     body = obj.data
-    assert body.startswith('<iframe srcdoc="') and body.endswith("</iframe>")
-    page = html.unescape(body[len('<iframe srcdoc="') : body.index('" style=')])
+    head = '<div class="smc-mm-replay"><iframe srcdoc="'
+    assert body.startswith(head) and body.endswith("</iframe></div>")
+    page = html.unescape(body[len(head) : body.index('" style=')])
     assert page.lower().lstrip().startswith(("<!doctype", "<html")) and "meshcat" in page.lower()
 
 

@@ -39,8 +39,8 @@ def replay_iframe(result, fps: float = DEFAULT_FPS, height: int = 480, robot=Non
     """
     page = render_html_replay(result, fps=fps, robot=robot)
     return (
-        f'<iframe srcdoc="{_html.escape(page, quote=True)}" '
-        f'style="width: 100%; height: {int(height)}px; border: none"></iframe>'
+        f'<div class="smc-mm-replay"><iframe srcdoc="{_html.escape(page, quote=True)}" '
+        f'style="width: 100%; height: {int(height)}px; border: none"></iframe></div>'
     )
 
 
