@@ -86,6 +86,7 @@ def test_league_statistics_recomputed_from_draws(league):
         half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
         assert row["failure_rate_lo"] == pytest.approx(max(0.0, centre - half), abs=1e-12)
         assert row["failure_rate_hi"] == pytest.approx(min(1.0, centre + half), abs=1e-12)
+        assert (row["failure_rate_lo"] == 0.0) == (f == 0)  # exactly 0 without failures
         for m, col in enumerate(METRICS):
             x = ok[col].to_numpy(dtype=float)
             if x.size < 2:
@@ -105,7 +106,7 @@ def test_league_statistics_recomputed_from_draws(league):
 def test_wilson_against_tabulated_values():
     """Wilson 95 % intervals as tabulated (Newcombe 1998, method 3; z = 1.96)."""
     lo, hi = wilson(0, 10, 0.95)
-    assert lo == pytest.approx(0.0, abs=1e-12) and hi == pytest.approx(0.2775, abs=1e-4)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
     lo, hi = wilson(81, 263, 0.95)
     assert (lo, hi) == (pytest.approx(0.2553, abs=1e-4), pytest.approx(0.3662, abs=1e-4))
     lo, hi = wilson(15, 148, 0.95)

@@ -93,7 +93,9 @@ def wilson(failures: int, n: int, confidence: float) -> tuple[float, float]:
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z / denom * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    lo = 0.0 if failures == 0 else max(0.0, centre - half)  # exact at the ends: no rounding
+    hi = 1.0 if failures == n else min(1.0, centre + half)
+    return lo, hi
 
 
 def league_row(name: str, law: str, rows: list[dict], confidence: float, seed: int, i: int):

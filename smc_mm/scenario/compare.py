@@ -36,16 +36,17 @@ from .table import Table
 
 __all__ = ["DEFAULT_TUNE_GRIDS", "CompareController", "CompareSpec", "read_compare"]
 
-#: The grid ``tune = true`` searches when a controller gives no ``tune_grid``: per law its
-#: surface slope (or PD stiffness) over a factor of 4 times its switching (or robust) gain
-#: over a factor of 20 (super-twisting: its disturbance-rate bound L over a factor of 30).
+#: The grid ``tune = true`` searches when a controller gives no ``tune_grid`` (9 to 15 points
+#: per law): smc and fuzzy_smc lambda or k by k (fuzzy: k by the adaptation rate gamma),
+#: integral_smc kp by k, terminal_smc beta by its exponent gamma, super_twisting lambda by L,
+#: adaptive_smc its gain bound k_max by its rate gamma, computed_torque kp by kd.
 DEFAULT_TUNE_GRIDS: dict[str, dict[str, tuple]] = {
     "smc": {"lambda": (25.0, 50.0, 100.0), "k": (1.0, 2.5, 5.0, 10.0, 20.0)},
     "integral_smc": {"kp": (100.0, 400.0, 1600.0), "k": (1.0, 2.5, 5.0, 10.0, 20.0)},
-    "terminal_smc": {"beta": (25.0, 50.0, 100.0), "k": (1.0, 2.5, 5.0, 10.0, 20.0)},
+    "terminal_smc": {"beta": (5.0, 20.0, 50.0), "gamma": (1.2, 1.4, 5.0 / 3.0)},
     "super_twisting": {"lambda": (25.0, 50.0, 100.0), "L": (10.0, 30.0, 100.0, 300.0)},
-    "adaptive_smc": {"lambda": (25.0, 50.0, 100.0), "gamma": (500.0, 2000.0, 8000.0)},
-    "fuzzy_smc": {"lambda": (25.0, 50.0, 100.0), "k": (1.0, 2.5, 5.0, 10.0, 20.0)},
+    "adaptive_smc": {"k_max": (10.0, 20.0, 50.0), "gamma": (50.0, 500.0, 2000.0)},
+    "fuzzy_smc": {"k": (2.5, 5.0, 10.0, 20.0), "gamma": (10.0, 100.0, 1000.0)},
     "computed_torque": {"kp": (100.0, 400.0, 1600.0), "kd": (20.0, 40.0, 80.0)},
 }
 
