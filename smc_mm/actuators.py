@@ -41,7 +41,7 @@ ACTUATOR_MODELS = ("constant", "dc_motor")
 
 @dataclass(frozen=True)
 class TorqueSpeedLimit:
-    """One actuator's envelope max(0, stall - slope * |speed|).
+    """One actuator's envelope ``max(0, stall - slope * |speed|)``.
 
     Attributes:
         stall: K_i1, the bound at zero speed [N m or N]; ``inf`` for unlimited.
@@ -68,7 +68,7 @@ class TorqueSpeedLimit:
 
     @classmethod
     def constant(cls, tau_max: float) -> TorqueSpeedLimit:
-        """A constant bound |tau| <= tau_max."""
+        """A constant bound ``|tau| <= tau_max``."""
         return cls(check_real("tau_max", tau_max), 0.0)
 
     @property
@@ -94,7 +94,8 @@ class UrdfLimit:
     """A limit to be read from the URDF once the robot is built (scenario ``kind = "urdf"``).
 
     Attributes:
-        model: ``"constant"`` (|tau| <= effort) or ``"dc_motor"`` (effort (1 - |v| / velocity)).
+        model: ``"constant"`` (``|tau| <= effort``) or ``"dc_motor"``
+            (``effort (1 - |v| / velocity)``).
     """
 
     model: str = "constant"
@@ -234,7 +235,7 @@ class ActuatorLimits:
         return cls([TorqueSpeedLimit()] * len(names), names)
 
     def envelope(self, speed: np.ndarray) -> np.ndarray:
-        """Available torque max(0, K1 - K2 |speed|), any leading shape (inf where unlimited)."""
+        """Available torque ``max(0, K1 - K2 |speed|)``, any leading shape (inf where unlimited)."""
         return np.maximum(0.0, self.stall - self.slope * np.abs(speed))
 
     def apply(self, tau: np.ndarray, speed: np.ndarray) -> np.ndarray:

@@ -59,6 +59,7 @@ def _arctan(x):
     return _TWO_OVER_PI * np.arctan(x)
 
 
+#: The switching functions by scenario name (``[controller] switching = ...``).
 SWITCHING_FUNCTIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
     "arctan": _arctan,
     "sat": _sat,

@@ -123,7 +123,7 @@ class TwoLinkIK:
         Raises:
             ConfigError: shapes disagree or entries are not finite.
             UnreachableError: a target is out of reach, or so close to the edge of the
-                workspace that |sin theta_2| < ``min_sin`` (names the first time).
+                workspace that ``|sin theta_2|`` < ``min_sin`` (names the first time).
 
         """
         p, pd, pdd = (np.asarray(x, dtype=float) for x in (p, pd, pdd))

@@ -35,6 +35,7 @@ __all__ = [
     "law_of",
 ]
 
+#: Every registered control law by scenario name (``[controller] law = ...``).
 LAWS: dict[str, type[Law]] = {
     "adaptive_smc": AdaptiveSmc,
     "computed_torque": ComputedTorque,

@@ -64,7 +64,7 @@ __all__ = ["Law"]
 class Law(abc.ABC):
     """A control law of the engine (see module docs).
 
-    Class attributes:
+    Attributes:
         name: The registry key and the scenario's ``[controller] law``.
         gains_type: The frozen dataclass of the law's gains.
         gain_keys: Scenario key -> field of ``gains_type`` (``{"lambda": "lam", ...}``); every

@@ -52,7 +52,7 @@ class IntegralSmcGains:
     Attributes:
         kp: Nominal stiffness k_p [1/s^2], > 0.
         kd: Nominal damping k_d [1/s], > 0.
-        k: Switching gain k [rad/s^2 or m/s^2], >= 0 (must exceed the mismatch |delta|).
+        k: Switching gain k [rad/s^2 or m/s^2], >= 0 (must exceed the mismatch ``|delta|``).
         boundary: Boundary Phi [rad/s or m/s], > 0.
         switching: One of ``sign``, ``sat``, ``tanh``, ``sigmoid``, ``arctan``.
     """

@@ -77,7 +77,7 @@ class SuperTwistingGains:
 
     Attributes:
         lam: Surface slope lambda [1/s], > 0.
-        L: Bound on the mismatch's rate |d delta/dt| [rad/s^3 or m/s^3], > 0.
+        L: Bound on the mismatch's rate ``|d delta/dt|`` [rad/s^3 or m/s^3], > 0.
         alpha: k1 = alpha sqrt(L) [-], > 0.
         margin: k2 = margin (1 + 2/alpha^2) L [-], > 0; > 1 meets the Lyapunov condition.
     """

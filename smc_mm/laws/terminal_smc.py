@@ -59,7 +59,7 @@ class TerminalSmcGains:
     Attributes:
         beta: Surface gain beta [(rad/s)^gamma / rad], > 0.
         gamma: Exponent p/q, 1 < gamma < 2 (Feng et al.'s p/q; 5/3 by default).
-        k: Switching gain k [rad/s^2 or m/s^2], >= 0 (must exceed the mismatch |delta|).
+        k: Switching gain k [rad/s^2 or m/s^2], >= 0 (must exceed the mismatch ``|delta|``).
         boundary: Boundary Phi [rad or m], > 0.
         switching: One of ``sign``, ``sat``, ``tanh``, ``sigmoid``, ``arctan``.
     """

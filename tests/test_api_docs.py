@@ -1,0 +1,94 @@
+"""The API reference: Sphinx builds it with warnings as errors; every public name is documented."""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import smc_mm
+import smc_mm.laws
+
+sphinx = pytest.importorskip("sphinx")
+from sphinx.pycode import ModuleAnalyzer  # noqa: E402
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "api"
+
+
+def _own_doc(obj) -> str:
+    """The object's own docstring ('' when it has none or only a generated signature)."""
+    doc = obj.__dict__.get("__doc__") if inspect.isclass(obj) else getattr(obj, "__doc__", None)
+    doc = (doc or "").strip()
+    name = getattr(obj, "__name__", "")
+    return "" if inspect.isclass(obj) and doc.startswith(f"{name}(") else doc
+
+
+def _data_doc(module, name: str) -> str:
+    """The ``#:`` comment or the string literal after ``name = ...`` in its defining module."""
+    for mod_name in (module.__name__, *(m for m in _defining_modules(module, name))):
+        docs = ModuleAnalyzer.for_module(mod_name).find_attr_docs()
+        text = "".join(docs.get(("", name), []))
+        if text.strip():
+            return text
+    return ""
+
+
+def _defining_modules(module, name: str):
+    """Submodules of ``module``'s package that bind ``name`` to the same object."""
+    obj = getattr(module, name)
+    for mod in list(sys.modules.values()):
+        if getattr(mod, "__name__", "").startswith("smc_mm") and getattr(mod, name, None) is obj:
+            yield mod.__name__
+
+
+@pytest.mark.parametrize("module", [smc_mm, smc_mm.laws], ids=lambda m: m.__name__)
+def test_every_public_name_has_a_docstring(module):
+    """Each name of __all__: a class or function with its own docstring, or documented data."""
+    missing = []
+    for name in module.__all__:
+        if name == "__version__":
+            continue
+        obj = getattr(module, name)
+        if inspect.isclass(obj) or callable(obj):
+            ok = bool(_own_doc(obj))
+        else:
+            ok = bool(_data_doc(module, name))
+        if not ok:
+            missing.append(name)
+    assert not missing, f"undocumented public names: {missing}"
+
+
+def test_sphinx_builds_with_warnings_as_errors(tmp_path):
+    """sphinx-build -W: no RST error in any docstring; the pages hold what they promise."""
+    out = tmp_path / "html"
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-E", "-b", "html"]
+        + [str(DOCS), str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    top = (out / "toplevel.html").read_text(encoding="utf-8")
+    body = top[top.index("<tbody>") : top.index("</tbody>")]
+    rows = re.findall(r"<tr class=\"row-(?:odd|even)\">(.*?)</tr>", body, re.S)
+    public = [n for n in smc_mm.__all__ if not n.startswith("_")]
+    assert len(rows) == len(public)
+    unlinked = [n for n, r in zip(public, rows) if "href=" not in r.split("</td>")[0]]
+    assert not unlinked, f"public names without a documented target: {unlinked}"
+    laws = (out / "laws.html").read_text(encoding="utf-8")
+    assert laws.count('class="math') >= 5 and "mathjax" in laws.lower()  # the laws' formulas
+    for name in smc_mm.laws.__all__:
+        assert f'id="smc_mm.laws.{name}"' in laws, name
+    cli = (out / "cli.html").read_text(encoding="utf-8")
+    parser_mod = importlib.import_module("smc_mm.cli")
+    for command in ("paper", "run", "sweep", "replay", "init"):
+        assert f"smc-mm {command}" in cli, command
+    assert parser_mod._parser().format_usage().split()[1] in cli
+    scenario = (out / "scenario.html").read_text(encoding="utf-8")
+    assert "ee_path" in scenario and "[controller]" in scenario
