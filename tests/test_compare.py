@@ -231,3 +231,35 @@ def test_bad_compare_input_refused_in_one_line(tmp_path, capsys, change, needle)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0], err
     assert not out.exists() and not list(tmp_path.glob("out*"))
+
+
+def test_tune_without_admissible_gains_is_one_line_and_writes_nothing(tmp_path, capsys):
+    grid = {"k": [2.0, 10.0]}
+    ctrl = [{"name": "c", "law": "smc", "tune_grid": grid}]
+    d = short(ctrl, tune=True, max_ee_rms=1e-9)
+    text = (EXAMPLES / "compare_paper.toml").read_text()
+    text = text.replace("duration = 10.0", "duration = 0.3").replace(
+        "transient = 1.0", "transient = 0.1"
+    )
+    path = tmp_path / "t.toml"
+    path.write_text(text[: text.index("[compare]")] + compare_toml(d["compare"]))
+    out = tmp_path / "out"
+    assert main(["compare", str(path), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no gains of controller 'c'" in err[0] and "1e-09" in err[0], err
+    assert not out.exists() and not list(tmp_path.glob("out*"))
+
+
+def test_workers_give_the_embedded_league(tmp_path):
+    """--workers runs the same chunks through the sweep engine's worker processes: same bits."""
+    from smc_mm.sweep.executors import make_executor
+
+    d = short(copy.deepcopy(CONTROLLERS[:2]))
+    d["simulation"]["duration"] = 0.3
+    d["metrics"]["transient"] = 0.1
+    a = run_compare(scenario(d), tmp_path / "a", figures=False)
+    b = run_compare(scenario(d), tmp_path / "b", executor=make_executor(2, None), figures=False)
+    assert json.dumps(a["league"]) == json.dumps(b["league"])
+    da = pd.read_parquet(tmp_path / "a" / "draws.parquet")
+    db = pd.read_parquet(tmp_path / "b" / "draws.parquet")
+    pd.testing.assert_frame_equal(da, db)
