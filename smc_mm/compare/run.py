@@ -41,7 +41,7 @@ from ..errors import ConfigError
 from ..output_dir import OutputFolder
 from ..scenario import Scenario, scenario_from_dict
 from ..scenario.table import jsonable
-from ..sweep.cases import n_chunks, sweep_cases
+from ..sweep.cases import batch_case, n_chunks, sweep_cases
 from ..sweep.engine import context_for, run_full
 from ..sweep.executors import Embedded
 from ..sweep.run import payload_of
@@ -65,8 +65,6 @@ def _payload(sub: Scenario) -> dict:
     payload = payload_of(sub, spec_hash(sub), sub.sweep.seed)
     ctx = context_for(payload)  # validates names, models and every case before any run
     for case in sweep_cases(sub.sweep, sub.sweep.seed):
-        from ..sweep.cases import batch_case
-
         try:
             batch_case(sub, case, ctx.coordinates)
         except ConfigError:
