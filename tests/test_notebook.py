@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
@@ -18,13 +20,29 @@ def _outputs(cell, mime: str) -> list[str]:
     return [o["data"][mime] for o in cell.get("outputs", []) if mime in o.get("data", {})]
 
 
-def test_quickstart_notebook_runs(tmp_path):
-    """Every cell runs without error (kernel: this venv's python); each step shows its output."""
+KERNEL = "smc-mm-test-python"
+
+
+def _register_kernel(tmp_path: Path, monkeypatch) -> None:
+    """A kernel spec of THIS interpreter, first on JUPYTER_PATH (whatever python3 is here)."""
+    spec = tmp_path / "jupyter" / "kernels" / KERNEL
+    spec.mkdir(parents=True)
+    argv = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    kernel = {"argv": argv, "display_name": "smc_mm tests", "language": "python"}
+    (spec / "kernel.json").write_text(json.dumps(kernel), encoding="utf-8")
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
+
+
+def test_quickstart_notebook_runs(tmp_path, monkeypatch):
+    """Every cell runs in a kernel on this venv's python; each step shows its output."""
     nb = nbformat.read(NOTEBOOK, as_version=4)
-    assert nb.metadata.kernelspec.name == "python3"
+    assert nb.metadata.kernelspec.name == "python3"  # what a user's Jupyter opens it with
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "saved outputs"
+    _register_kernel(tmp_path, monkeypatch)
+    work = tmp_path / "work"
+    work.mkdir()
     client = nbclient.NotebookClient(
-        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+        nb, timeout=300, kernel_name=KERNEL, resources={"metadata": {"path": str(work)}}
     )
     client.execute()  # raises CellExecutionError naming the cell on any error
     code = [c for c in nb.cells if c.cell_type == "code"]
