@@ -101,6 +101,23 @@ def home_of(name: str) -> str | None:
     return None
 
 
+def _defining(name: str) -> str:
+    """The smc_mm submodule whose source assigns ``name`` (for data re-exported by a package)."""
+    import sys
+
+    obj = getattr(smc_mm, name)
+    for mod_name, mod in sorted(sys.modules.items()):
+        if mod_name.startswith("smc_mm.") and vars(mod).get(name) is obj:
+            try:
+                from sphinx.pycode import ModuleAnalyzer
+
+                if ("", name) in ModuleAnalyzer.for_module(mod_name).find_attr_docs():
+                    return mod_name
+            except Exception:  # a compiled or source-less module: look further
+                continue
+    return home_of(name) or "smc_mm"
+
+
 class PublicNames(Directive):
     """``.. smc-mm-names::``: a table of ``smc_mm.__all__``, each linked to its documentation."""
 
@@ -118,7 +135,15 @@ class PublicNames(Directive):
                 raise self.error(f"smc_mm.{name} is in no documented module's __all__")
             obj = getattr(smc_mm, name)
             doc = (getattr(obj, "__doc__", None) or "").strip().splitlines()
-            first = doc[0] if doc and callable(obj) else "(data)"
+            if not callable(obj):  # data: its ``#:`` comment or the string after it
+                from sphinx.pycode import ModuleAnalyzer
+
+                doc = ModuleAnalyzer.for_module(home).find_attr_docs().get(("", name), [])
+                if not doc:
+                    defining = getattr(obj, "__module__", None) or _defining(name)
+                    found = ModuleAnalyzer.for_module(defining).find_attr_docs()
+                    doc = found.get(("", name), [])
+            first = doc[0].strip() if doc else "(data)"
             lines += [f"   * - :py:obj:`{name} <{home}.{name}>`", f"     - {first}"]
         node = nodes.container()
         self.state.nested_parse(StringList(lines), self.content_offset, node)
