@@ -82,7 +82,9 @@ def test_sphinx_builds_with_warnings_as_errors(tmp_path):
     unlinked = [n for n, r in zip(public, rows) if "href=" not in r.split("</td>")[0]]
     assert not unlinked, f"public names without a documented target: {unlinked}"
     laws = (out / "laws.html").read_text(encoding="utf-8")
-    assert laws.count('class="math') >= 5 and "mathjax" in laws.lower()  # the laws' formulas
+    assert "mathjax" in laws.lower() and laws.count('class="math') >= 50  # the laws' formulas
+    for law in ("smc", "integral_smc", "terminal_smc", "super_twisting", "adaptive_smc"):
+        assert f'id="module-smc_mm.laws.{law}"' in laws, law  # its module docs: the mathematics
     for name in smc_mm.laws.__all__:
         assert f'id="smc_mm.laws.{name}"' in laws, name
     cli = (out / "cli.html").read_text(encoding="utf-8")
