@@ -31,6 +31,7 @@ def _register_kernel(tmp_path: Path, monkeypatch) -> None:
     kernel = {"argv": argv, "display_name": "smc_mm tests", "language": "python"}
     (spec / "kernel.json").write_text(json.dumps(kernel), encoding="utf-8")
     monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
+    monkeypatch.setenv("MPLBACKEND", "Agg")  # as the suite sets it: the notebook must still plot
 
 
 def test_quickstart_notebook_runs(tmp_path, monkeypatch):
