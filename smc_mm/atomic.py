@@ -19,6 +19,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from .signals import signals_deferred
+
 __all__ = ["atomic_path", "fsync_directory", "fsync_file", "retarget_error", "write_text_atomic"]
 
 
@@ -86,6 +88,14 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     flushed to disk; after it, the directory.  On any exception the temporary file is removed,
     ``path`` is left as it was, and an :class:`OSError` naming the temporary file, or no file
     (``write`` on a full disk), is re-raised naming ``path`` instead.
+
+    SIGINT, SIGTERM and SIGHUP are held back while the caller writes
+    (:func:`smc_mm.signals.signals_deferred`) and raised when it has finished, before the
+    rename, so an interrupted write leaves ``path`` as it was: a signal turned into an exception
+    in the middle of a library's writer (``zipfile`` inside ``numpy.savez``, a PNG encoder) left
+    that writer half-closed, and its finalizer later printed a traceback ("seek of closed file")
+    after the command's one line.  A signal waits for as long as the file takes to write
+    (milliseconds; a figure's rendering, under a second).
     """
     path = Path(path)
     tmp: Path | None = None
@@ -96,7 +106,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         )
         os.close(fd)
         tmp = Path(tmp_name)
-        yield tmp
+        with signals_deferred():  # a held signal is raised at the block's end: before the rename
+            yield tmp
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual file mode
         fsync_file(tmp)
         os.replace(tmp, path)

@@ -63,3 +63,28 @@ def test_an_error_raised_while_a_signal_unwinds_is_an_interruption(capsys):
 def test_a_bug_is_not_reported_as_one_line():
     """An exception that is neither smc_mm's, an OSError nor a signal: left to propagate."""
     assert report(RuntimeError("bug")) is None
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_during_an_atomic_write_waits_for_the_writer(tmp_path, signum):
+    """A signal in the middle of an atomic write never cuts the writer: it is raised once the
+    writer has finished, before the rename, so the earlier file stays (a writer cut mid-way,
+    e.g. zipfile inside numpy.savez, printed a finalizer's traceback after the one line)."""
+    import numpy as np
+
+    from smc_mm.atomic import atomic_path
+
+    path = tmp_path / "r.npz"
+    path.write_bytes(b"earlier")
+    finished = []
+    with pytest.raises(Interrupted) as exc, signals_as_exceptions():
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                fh.write(b"")  # the writer has started
+                os.kill(os.getpid(), signum)  # delivered now, inside the write
+                np.savez(fh, a=np.arange(1000.0))
+                finished.append(True)
+    assert exc.value.signum == signum
+    assert finished  # the writer ran to its end
+    assert path.read_bytes() == b"earlier"  # the interrupted write changed nothing
+    assert [p.name for p in tmp_path.iterdir()] == ["r.npz"]  # no temporary left
