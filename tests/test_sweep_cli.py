@@ -153,7 +153,7 @@ def _sweep_proc(path, out, **kw):
 def longer(tmp_path_factory):
     """A 40-case sweep in chunks of 2 (20 chunks), long enough to interrupt, and its table."""
     root = tmp_path_factory.mktemp("longer")
-    text = paper_body(duration=0.6) + "\n[sweep]\nlambda = { linspace = [20.0, 100.0, 8] }\n"
+    text = paper_body(duration=1.5) + "\n[sweep]\nlambda = { linspace = [20.0, 100.0, 8] }\n"
     text += "k = [10.0, 30.0, 50.0, 70.0, 100.0]\nchunk = 2\n"
     path = write(root, text)
     ref = root / "reference"

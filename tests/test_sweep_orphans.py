@@ -100,13 +100,32 @@ def _workers_running(rng, n_workers: int):
     return moment
 
 
-def _any_time(rng):
-    """Kill at U(0, 5) s after the start: imports, spawning workers, or running chunks."""
+def _any_time(rng, window_s: float):
+    """Kill at U(0, window_s) s after the start: imports, spawning workers, or running chunks."""
+    delay = rng.uniform(0.0, window_s)
 
     def moment(tag, chunks, proc):
-        time.sleep(rng.uniform(0.0, 5.0))
+        time.sleep(delay)
 
     return moment
+
+
+@pytest.fixture(scope="module")
+def full_run_s(scenario, tmp_path_factory):
+    """Wall time (s) of the whole ``--workers 2`` sweep on this machine, measured unkilled.
+
+    The "any moment" draws are spread over this run's own length, not a fixed window: a fixed
+    window outlived the whole sweep on a fast machine (exit 0, nothing was killed).
+    """
+    out = tmp_path_factory.mktemp("orphans_full") / "out"
+    start = time.monotonic()
+    subprocess.run(
+        [_exe(), "sweep", str(scenario), "--out", str(out), "--quiet", "--no-figures",
+         "--workers", "2"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True,
+        env={**os.environ, "MPLBACKEND": "Agg"}, timeout=600,
+    )  # fmt: skip
+    return time.monotonic() - start
 
 
 @pytest.mark.parametrize("seed", range(2))
@@ -119,11 +138,23 @@ def test_sigkill_while_local_workers_run_leaves_no_process(scenario, tmp_path, s
 
 
 @pytest.mark.parametrize("seed", range(2))
-def test_sigkill_at_any_moment_with_workers_leaves_no_process(scenario, tmp_path, seed):
-    """--workers 2 killed at a seeded moment in its first 5 s: nothing it started lives on."""
+def test_sigkill_at_any_moment_with_workers_leaves_no_process(scenario, full_run_s, tmp_path, seed):
+    """--workers 2 killed at a seeded moment of its run: nothing it started lives on.
+
+    The moment is drawn over 80 % of the measured run.  Should this run be faster than the
+    measured one and end first (exit 0, which must leave no process either), the draw is
+    repeated in half the window, at most three times; the test needs one real kill.
+    """
     rng = random.Random(100 + seed)
-    code, left = kill_and_scan(scenario, tmp_path / "out", ["--workers", "2"], _any_time(rng))
-    assert code == -signal.SIGKILL and left == {}
+    window = 0.8 * full_run_s
+    for attempt in range(4):
+        code, left = kill_and_scan(scenario, tmp_path / f"out{attempt}", ["--workers", "2"],
+                                   _any_time(rng, window))  # fmt: skip
+        assert left == {}
+        if code != 0:
+            break
+        window /= 2
+    assert code == -signal.SIGKILL
 
 
 def test_sigkill_while_dask_local_workers_run_leaves_no_process(scenario, tmp_path):
