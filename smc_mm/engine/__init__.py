@@ -2,7 +2,10 @@
 
 - :mod:`.kernels`: the numba kernels (errors, tangent acceleration, clip, integration);
 - :mod:`.layout`: the index table they read;
-- :mod:`.dynamics`: Pinocchio's RNEA/ABA per model-variant group;
+- :mod:`.rigid_body`: Featherstone's RNEA, ABA and CRBA as compiled kernels, one lane each;
+- :mod:`.compiled_dynamics`: the nominal RNEA and plant ABA of every lane in one compiled call;
+- :mod:`.dynamics`: which of the two runs a model, and Pinocchio's RNEA/ABA per model-variant
+  group where the compiled kernels do not apply (another joint kind, the diff-drive plant);
 - :mod:`.loop`: the lockstep loop (:func:`run`) that :func:`smc_mm.simulate` (N = 1) and
   :func:`smc_mm.simulate_batch` both call.
 """

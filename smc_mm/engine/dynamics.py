@@ -1,4 +1,10 @@
-r"""Pinocchio's dynamics for groups of lanes that share a model variant.
+r"""The engine's dynamics: compiled for every lane, or Pinocchio's per model-variant group.
+
+:func:`groups` gives one :class:`~.compiled_dynamics.LaneDynamics` (the compiled RNEA and ABA of
+:mod:`.rigid_body`, every lane and variant in one call) whenever the run's models allow it:
+joints revolute, continuous, prismatic or planar, no mimic joint, one structure.  A single run
+and a batch then call the same kernels.  Otherwise, for that model, in single runs and batches
+alike, the Pinocchio path below runs.
 
 A batch's lanes may carry different plant and nominal models (mass scale, payload).  One
 :class:`DynamicsGroup` per variant runs ``pin.rneaInParallel`` / ``pin.abaInParallel`` on a
@@ -29,6 +35,8 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+
+from .compiled_dynamics import lane_dynamics
 
 __all__ = ["DynamicsGroup", "RollingGroup", "groups"]
 
@@ -157,7 +165,11 @@ class RollingGroup:
 def groups(
     keys: list, models: dict, threads: int, rolling: bool = False, implicit_h: float = 0.0
 ) -> list:
-    """One group per distinct key (model variant), in order of first appearance.
+    """The compiled dynamics of every lane, or one Pinocchio group per distinct key.
+
+    :func:`~.compiled_dynamics.lane_dynamics` (one object, every lane, one compiled call)
+    wherever it supports the models; otherwise (and for a differential drive's plant) one
+    group per model variant, in order of first appearance.
 
     Args:
         keys: Each lane's variant key.
@@ -166,6 +178,10 @@ def groups(
         rolling: Build :class:`RollingGroup` (a diff-drive plant) instead.
         implicit_h: Plant step [s] of the linearly implicit passive term (0: explicit).
     """
+    if not rolling:
+        compiled = lane_dynamics(keys, models, implicit_h)
+        if compiled is not None:
+            return [compiled]
     order: dict = {}
     for lane, key in enumerate(keys):
         order.setdefault(key, []).append(lane)

@@ -29,7 +29,7 @@ import numpy as np
 
 from .._jit import compiled
 from . import kernels as kn
-from .dynamics import groups
+from .dynamics import DynamicsGroup, groups
 from .layout import layout
 
 __all__ = ["EngineRun", "Lane", "run"]
@@ -301,6 +301,7 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
     Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V
     last = n - 1
     single = len(Q) == 1 and len(nom) == 1 and len(plant) == 1
+    single = single and all(isinstance(x, DynamicsGroup) for x in nom + plant)
     single = single and nom[0].passive is None and plant[0].passive is None
     if single:  # read Pinocchio's results in place: views of data.tau and data.ddq
         rnea, aba, world = pin.rnea, pin.aba, pin.Convention.WORLD

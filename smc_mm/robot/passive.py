@@ -60,6 +60,8 @@ __all__ = [
     "PASSIVE_MODES",
     "STEP_BOUND",
     "PassiveDynamics",
+    "accumulate_passive",
+    "implicit_passive",
     "passive_torque",
 ]
 
@@ -83,7 +85,8 @@ def _torque_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
 
 
 @njit
-def _accumulate_kernel(V, b, F, vs, sign, out):  # pragma: no cover - compiled
+def accumulate_passive(V, b, F, vs, sign, out):  # pragma: no cover - compiled
+    """Out += sign * tau_p(V) for (N, nv) arrays V, out (compiled; the engine's hot path)."""
     n, m = V.shape
     for i in range(n):
         for j in range(m):
@@ -101,8 +104,11 @@ def _slope_kernel(V, b, F, vs, out):  # pragma: no cover - compiled
 
 
 @njit
-def _implicit_kernel(Mu, a, v, b, F, vs, h, out):  # pragma: no cover - compiled
-    """Out = (M + h C(v))^-1 M a, M from its upper triangle Mu, by Cholesky."""
+def implicit_passive(Mu, a, v, b, F, vs, h, out):  # pragma: no cover - compiled
+    """Out = (M + h C(v))^-1 M a, M from its upper triangle Mu, by Cholesky (compiled).
+
+    ``out`` may be ``a`` itself: a is read only before out is written.
+    """
     n = a.shape[0]
     K = np.empty((n, n))
     y = np.empty(n)
@@ -261,7 +267,7 @@ class PassiveDynamics:
 
         The same elementwise formula as :meth:`torque` (no temporary): the engine's hot path.
         """
-        _accumulate_kernel(V, self._b, self._F, self.friction_speed, float(sign), out)
+        accumulate_passive(V, self._b, self._F, self.friction_speed, float(sign), out)
 
     def power(self, V) -> np.ndarray:
         r"""Power of the passive torque :math:`\tau_p \cdot v` [W] (<= 0), per row of V."""
@@ -289,7 +295,7 @@ class PassiveDynamics:
             h: Plant step [s].
             out: (nv,) array written in place (may be ``a`` itself).
         """
-        _implicit_kernel(
+        implicit_passive(
             np.asarray(M_upper), np.array(a, dtype=float), np.asarray(v, dtype=float),
             self._b, self._F, self.friction_speed, float(h), out,
         )  # fmt: skip

@@ -1,0 +1,147 @@
+r"""The engine's dynamics for every lane in one compiled call: nominal RNEA and plant ABA.
+
+:class:`LaneDynamics` replaces the per-variant Pinocchio groups of :mod:`.dynamics` when every
+model of a run is one the compiled kernels (:mod:`.rigid_body`) support and all share one
+structure (the same joints and placements; variants differ only in inertias, armature and
+passive dynamics).  Each lane carries its own parameter row, so a batch of mass-scale or
+payload variants is still ONE call per step, and a single run (N = 1) calls the same kernels:
+a case's bits are the same alone, in a batch, or anywhere in one.
+
+Per lane, with its row's passive dynamics :math:`\tau_p(v) = -b v - F\tanh(v / v_s)`
+(:mod:`smc_mm.robot.passive`, the same compiled formula):
+
+- nominal: :math:`\tau = \mathrm{RNEA}(q, v, a) - \tau_p(v)` (the known damping and friction);
+- plant: :math:`\dot v = \mathrm{ABA}(q, v, \tau + \tau_p(v))`, and under the semi-implicit
+  Euler step (``implicit_h`` = h > 0) the linearly implicit passive term
+  :math:`\dot v \leftarrow (M + hC(v))^{-1} M \dot v` with M from CRBA (see
+  :mod:`.dynamics`).
+
+A lane without passive dynamics skips both terms (its row's flag is 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import njit
+from ..robot.passive import accumulate_passive, implicit_passive
+from .rigid_body import WORK_WIDTH, aba_lane, crba_lane, extract, lane_row, rnea_lane, unsupported
+
+__all__ = ["LaneDynamics", "lane_dynamics", "nominal_lanes", "plant_lanes"]
+
+
+@njit
+def _offsets(ji, P):
+    """(start of the passive columns, nv) of a parameter array P."""
+    nv = (P.shape[1] - 10 * ji.shape[0] - 2) // 3
+    return 10 * ji.shape[0] + nv, nv
+
+
+@njit
+def nominal_lanes(ji, G, P, Q, V, A, out):
+    """Out[n] = RNEA(Q[n], V[n], A[n]) - tau_p(V[n]) for every lane n (see module docs)."""
+    work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
+    base, nv = _offsets(ji, P)
+    for n in range(Q.shape[0]):
+        p = P[n]
+        rnea_lane(ji, G, p, Q[n], V[n], A[n], out[n], work)
+        if p[base + 2 * nv + 1] != 0.0:
+            accumulate_passive(
+                V[n : n + 1], p[base : base + nv], p[base + nv : base + 2 * nv],
+                p[base + 2 * nv], -1.0, out[n : n + 1],
+            )  # fmt: skip
+
+
+@njit
+def plant_lanes(ji, G, P, h, Q, V, T, out):
+    """Out[n] = the plant's acceleration under applied forces T[n], every lane (module docs)."""
+    work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
+    base, nv = _offsets(ji, P)
+    f = np.empty((1, nv))
+    M = np.empty((nv, nv))
+    for n in range(Q.shape[0]):
+        p = P[n]
+        if p[base + 2 * nv + 1] == 0.0:
+            aba_lane(ji, G, p, Q[n], V[n], T[n], out[n], work)
+            continue
+        b = p[base : base + nv]
+        F = p[base + nv : base + 2 * nv]
+        vs = p[base + 2 * nv]
+        for i in range(nv):
+            f[0, i] = T[n, i]
+        accumulate_passive(V[n : n + 1], b, F, vs, 1.0, f)
+        aba_lane(ji, G, p, Q[n], V[n], f[0], out[n], work)
+        if h > 0.0:
+            crba_lane(ji, G, p, Q[n], M, work)
+            implicit_passive(M, out[n], V[n], b, F, vs, h, out[n])
+
+
+def _row(robot) -> np.ndarray:
+    """A model's parameter row: inertias, armature, damping, friction, v_s, passive flag."""
+    passive = getattr(robot, "passive", None)
+    nv = robot.model.nv
+    tail = np.zeros(2 * nv + 2)
+    tail[2 * nv] = 1.0
+    if passive is not None and not passive.is_zero:
+        tail[:nv] = passive.damping
+        tail[nv : 2 * nv] = passive.friction
+        tail[2 * nv] = passive.friction_speed
+        tail[2 * nv + 1] = 1.0
+    return np.concatenate([lane_row(robot.model), tail])
+
+
+class LaneDynamics:
+    """Every lane's nominal RNEA or plant ABA in one compiled call (see module docs).
+
+    Args:
+        ji, G: The shared structure (:func:`~.rigid_body.extract`).
+        P: Parameter rows, one per lane (N, K).
+        implicit_h: Plant step h [s] of the linearly implicit passive term (0: explicit).
+
+    Attributes:
+        rows: ``slice(None)``: the object covers every lane.
+        passive: ``None`` (the passive terms are inside the kernels).
+    """
+
+    rows = slice(None)
+    passive = None
+
+    def __init__(self, ji, G, P, implicit_h: float = 0.0) -> None:
+        self.ji, self.G, self.P = ji, G, np.ascontiguousarray(P)
+        self.implicit_h = float(implicit_h)
+
+    def rnea(self, Q, V, A, out) -> None:
+        """Out = RNEA(Q, V, A) - tau_p(V), every lane."""
+        nominal_lanes(self.ji, self.G, self.P, Q, V, A, out)
+
+    def aba(self, Q, V, T, out) -> None:
+        """Out = the plant's acceleration ABA(Q, V, T + tau_p(V)) (implicit passive), every lane."""
+        plant_lanes(self.ji, self.G, self.P, self.implicit_h, Q, V, T, out)
+
+
+def lane_dynamics(keys: list, models: dict, implicit_h: float = 0.0) -> LaneDynamics | None:
+    """The :class:`LaneDynamics` of lanes with variant keys ``keys``, or None when unsupported.
+
+    None (the engine then uses Pinocchio's calls) when a model has a joint or feature the
+    kernels do not support (:func:`~.rigid_body.unsupported`) or the models' structures differ.
+
+    Args:
+        keys: Each lane's variant key.
+        models: Key -> :class:`~smc_mm.robot.RobotModel`.
+        implicit_h: Plant step [s] of the linearly implicit passive term (0: explicit).
+    """
+    rows: dict = {}
+    ji = G = None
+    for key in keys:
+        if key in rows:
+            continue
+        model = models[key].model
+        if unsupported(model) is not None:
+            return None
+        kji, kG = extract(model)
+        if ji is None:
+            ji, G = kji, kG
+        elif not (np.array_equal(ji, kji) and np.array_equal(G, kG)):
+            return None
+        rows[key] = _row(models[key])
+    return LaneDynamics(ji, G, np.stack([rows[k] for k in keys]), implicit_h)
