@@ -8,7 +8,11 @@ Prints, measured in this one process (medians over --repeat runs):
   k 10..100, Eq. 23 limits, +0.1 rad start), microseconds per case per control step, for the
   whole call (results assembled, then dropped through ``collect`` as a sweep would) and for the
   lockstep loop alone, with 1 and 2 threads in Pinocchio's parallel calls;
-- the ratio of each to the single run (target, issue 9: at most 0.3 at N = 64);
+- the ratio of each to the single run (target, issue 9: at most 0.3 at N = 64; issue 16: the
+  lockstep loop at most 1.5 us per case-step at N = 256);
+- Pinocchio's own ``rneaInParallel`` + ``abaInParallel`` on a ``ModelPool`` for the same N (one
+  pair per control step, nothing else), microseconds per case per step, and the lockstep loop's
+  multiple of it;
 - the agreement of the four paper cases between the two engines (max |q| difference and the
   chattering index of joint 1), which shows where the saturated start-up is chaotic;
 - with --sweep400: the wall time of a 20 x 20 (lambda, k) grid of the paper's run through
@@ -25,6 +29,7 @@ import statistics
 import time
 
 import numpy as np
+import pinocchio as pin
 from step_time import time_simulate  # this folder's step-time benchmark
 
 from smc_mm.batch import BatchCase, simulate_batch
@@ -74,6 +79,26 @@ def time_batch(scenario, prepared, cases, repeat: int, threads: int):
         walls.append(time.perf_counter() - t0)
         loops.append(timing.get("batch_loop_s", float("nan")))
     return walls, loops
+
+
+def time_pinocchio_parallel(prepared, n: int, steps: int, repeat: int, threads: int) -> list:
+    """Wall seconds of `steps` rneaInParallel + abaInParallel pairs on n lanes, `repeat` times."""
+    model = prepared.plant.model
+    pool = pin.ModelPool(model, threads)
+    rng = np.random.default_rng(0)
+    Q = np.stack([pin.integrate(model, prepared.q0, 0.1 * rng.normal(size=model.nv))
+                  for _ in range(n)])  # fmt: skip
+    V = 0.1 * rng.normal(size=(n, model.nv))
+    A = rng.normal(size=(n, model.nv))
+    T, ACC = np.empty_like(V), np.empty_like(V)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            pin.rneaInParallel(threads, pool, Q.T, V.T, A.T, T.T)
+            pin.abaInParallel(threads, pool, Q.T, V.T, T.T, ACC.T)
+        out.append(time.perf_counter() - t0)
+    return out
 
 
 def agreement(scenario, prepared, offset) -> list[str]:
@@ -140,6 +165,7 @@ def main() -> None:
     print("| engine | N | threads | us / case / step | loop only | ratio to simulate() |")
     print("|---|---:|---:|---:|---:|---:|")
     print(f"| simulate() | 1 | - | {us_single:.2f} | - | 1 |")
+    loop_us = {}
     for n in args.sizes:
         cases = grid_cases(n, offset)
         for threads in args.threads:
@@ -150,6 +176,16 @@ def main() -> None:
                 f"| simulate_batch() | {n} | {threads} | {us:.2f} | {us_loop:.2f} "
                 f"| {us / us_single:.2f} |"
             )
+            loop_us[n, threads] = us_loop
+    print("\nPinocchio's rneaInParallel + abaInParallel alone, the same N (one pair per step):\n")
+    print("| N | threads | us / case / step | lockstep loop / this |")
+    print("|---:|---:|---:|---:|")
+    for n in args.sizes:
+        for threads in args.threads:
+            par_steps = max(200, steps // 5)
+            walls = time_pinocchio_parallel(prepared, n, par_steps, args.repeat, threads)
+            us = 1e6 * statistics.median(walls) / (n * par_steps)
+            print(f"| {n} | {threads} | {us:.2f} | {loop_us[n, threads] / us:.2f} |")
     if args.sweep400:
         cases = grid_cases(400, offset)
         t0 = time.perf_counter()

@@ -51,7 +51,11 @@ class LazyKernel:
                 value = g.get(name)
                 if isinstance(value, LazyKernel) and value is not self:
                     g[name] = value.compiled()
-            self._dispatcher = numba.njit(**self._options)(self.py_func)
+            opts = dict(self._options)
+            signature = opts.pop("signature", None)  # a callable: numba's types exist only now
+            if signature is not None:
+                opts["signature_or_function"] = signature()
+            self._dispatcher = numba.njit(**opts)(self.py_func)
             if g.get(self.py_func.__name__) is self:
                 g[self.py_func.__name__] = self._dispatcher
         return self._dispatcher
@@ -66,7 +70,11 @@ def compiled(kernel):
 
 
 def njit(func=None, **options):
-    """``numba.njit`` with smc_mm's options (see module docs); usable bare or with options."""
+    """``numba.njit`` with smc_mm's options (see module docs); usable bare or with options.
+
+    ``signature``, if given, is a function returning numba's signature, called on the first
+    compilation (so numba is still imported only then).
+    """
     opts = {**_OPTIONS, **options}
     if func is None:
         return lambda f: LazyKernel(f, opts)

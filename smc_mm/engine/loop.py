@@ -29,8 +29,10 @@ import numpy as np
 
 from .._jit import compiled
 from . import kernels as kn
+from .compiled_dynamics import LaneDynamics
 from .dynamics import DynamicsGroup, groups
 from .layout import layout
+from .steps import run_steps
 
 __all__ = ["EngineRun", "Lane", "run"]
 
@@ -284,10 +286,22 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
     bits); with one lane and one model the RNEA and ABA results are read in place from
     Pinocchio's data (``data.tau``, ``data.ddq``), with no copy.  Returns (k, bad, done).
     """
-    import pinocchio as pin
-
     W, Q, V, Qm, inp = st["W"], st["Q"], st["V"], st["Qm"], st["inp"]
     g = st["laws"][0][1]
+    nom, plant = st["nom"], st["plant"]
+    if len(nom) == len(plant) == 1 and all(isinstance(x, LaneDynamics) for x in nom + plant):
+        # the whole loop in one compiled call (smc_mm.engine.steps): the same kernels
+        compiled(kn.measure)(k, Q, V, Qm, W, IN, inp, R, lay)
+        Xh = g.Xh if g.Xh is not None else np.empty((0, 0, 0, 0))
+        n_, p_ = nom[0], plant[0]
+        k, bad = compiled(run_steps)(
+            k, n - 1, compiled(g.law.step), W, g.P, g.X, Xh, g.gids, cfg[0], cols, Qm, lay,
+            n_.ji, n_.G, n_.P, p_.ji, p_.G, p_.P, p_.implicit_h, Q, V, cfg, lim, IN, inp, R,
+            out.TAU, out.S, out.Q, out.V,
+        )  # fmt: skip
+        return k, bad, bad == 0
+    import pinocchio as pin
+
     step, control, P, X = compiled(g.law.step), g.law.control, g.P, g.X
     control = None if control is None else compiled(control)
     E, ED, ZDD, U, S, VM, APP, ACC = (W[j] for j in (kn.E, kn.ED, kn.ZDD, kn.U, kn.S, kn.VM,
@@ -295,7 +309,6 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
     planar = lay[0, 1] >= 0
     a = W[kn.A] if planar or control is not None else U
     h = cfg[0]
-    nom, plant = st["nom"], st["plant"]
     measure, tangent, clip, advance = (compiled(f) for f in (kn.measure, kn.tangent, kn.clip,
                                                               kn.advance_measure))  # fmt: skip
     Th, Sh, Qh, Vh = out.TAU, out.S, out.Q, out.V

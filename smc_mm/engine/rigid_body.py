@@ -22,9 +22,11 @@ of M (and to ABA's :math:`D = S^T I^A S`), as in Pinocchio.
 
 Packed arrays (:func:`extract`, :func:`lane_row`):
 
-- ``ji`` (int64, (nb, 5)): per body ``[kind, parent, iq, iv, nj]``; kind :data:`REVOLUTE`
+- ``ji`` (int64, (nb, 6)): per body ``[kind, parent, iq, iv, nj, axis]``; kind :data:`REVOLUTE`
   (angle q), :data:`CONTINUOUS` (:math:`(\cos, \sin)` in q), :data:`PRISMATIC` or
-  :data:`PLANAR` (x, y, cos, sin); parent -1 for the world.
+  :data:`PLANAR` (x, y, cos, sin); parent -1 for the world; axis the one nonzero entry of a
+  1-dof joint's S when S is a unit coordinate vector (RX, PY, ...: its columns are read, not
+  multiplied), else -1.
 - ``G`` (float64, (nb + 1, 30)): per body the joint placement's R (row-major) and p, then S
   (6 x 3, row-major, unused columns 0); row nb holds the gravity (linear, angular) in 0..5.
 - ``P`` (float64, (N, K)): per lane :data:`INERTIA_WIDTH` numbers per body (m, c, then
@@ -94,13 +96,13 @@ def extract(model) -> tuple[np.ndarray, np.ndarray]:
     if why is not None:
         raise ValueError(f"the compiled dynamics cannot run this model: {why}")
     nb = model.njoints - 1
-    ji = np.zeros((nb, 5), dtype=np.int64)
+    ji = np.zeros((nb, 6), dtype=np.int64)
     G = np.zeros((nb + 1, 30))
     for b in range(nb):
         joint = model.joints[b + 1]
         kind = _KINDS[joint.shortname()]
         nj = joint.nv
-        ji[b] = (kind, model.parents[b + 1] - 1, joint.idx_q, joint.idx_v, nj)
+        ji[b, :5] = (kind, model.parents[b + 1] - 1, joint.idx_q, joint.idx_v, nj)
         place = model.jointPlacements[b + 1]
         G[b, :9] = np.asarray(place.rotation).reshape(9)
         G[b, 9:12] = place.translation
@@ -109,6 +111,8 @@ def extract(model) -> tuple[np.ndarray, np.ndarray]:
         S = np.zeros((6, 3))
         S[:, :nj] = np.asarray(data.S).reshape(6, nj)
         G[b, _S0:] = S.reshape(18)
+        unit = nj == 1 and np.count_nonzero(S[:, 0]) == 1 and S[:, 0].max() == 1.0
+        ji[b, 5] = int(np.argmax(S[:, 0])) if unit else -1
     G[nb, :3] = model.gravity.linear
     G[nb, 3:6] = model.gravity.angular
     return ji, G
@@ -490,67 +494,32 @@ def aba_lane(ji, G, P, q, v, tau, ddq, work):
         _cross_force(vel, vj, pA)
     arm = INERTIA_WIDTH * nb
     for b in range(nb - 1, -1, -1):
-        X = work[b]
-        iv = ji[b, 3]
-        nj = ji[b, 4]
-        IA = X[30:66]
-        U = X[66:84]
-        Di = X[84:93]
-        u = X[93:96]
-        D = tmp[:9]
-        for r in range(6):
-            for c in range(nj):
-                s = 0.0
-                for k in range(6):
-                    s += IA[6 * r + k] * G[b, _S0 + 3 * k + c]
-                U[3 * r + c] = s
-        for c1 in range(nj):
-            for c2 in range(nj):
-                s = 0.0
-                for r in range(6):
-                    s += G[b, _S0 + 3 * r + c1] * U[3 * r + c2]
-                D[3 * c1 + c2] = s
-            D[4 * c1] += P[arm + iv + c1]
-            s = 0.0
-            for r in range(6):
-                s += G[b, _S0 + 3 * r + c1] * X[24 + r]
-            u[c1] = tau[iv + c1] - s
-        _invert(D, nj, Di)
-        par = ji[b, 1]
-        if par < 0:
-            continue
-        UD = tmp[9:27]  # U D^-1
-        for r in range(6):
-            for c in range(nj):
-                s = 0.0
-                for k in range(nj):
-                    s += U[3 * r + k] * Di[3 * k + c]
-                UD[3 * r + c] = s
-        for r in range(6):  # I^a = I^A - U D^-1 U^T, in place
-            for k in range(6):
-                s = 0.0
-                for c in range(nj):
-                    s += UD[3 * r + c] * U[3 * k + c]
-                IA[6 * r + k] -= s
-        pa = tmp[27:33]
-        for r in range(6):  # p^a = p^A + I^a c + U D^-1 u
-            s = X[24 + r]
-            for k in range(6):
-                s += IA[6 * r + k] * X[18 + k]
-            for c in range(nj):
-                s += UD[3 * r + c] * u[c]
-            pa[r] = s
-        _force_to_parent(X, pa, work[par, 24:30])
-        _inertia_to_parent(X, IA, work[par, 30:66], tmp[33:78])
+        if ji[b, 4] == 1:
+            _aba_backward_1(ji, G, P, b, arm, tau, work)
+        else:
+            _aba_backward(ji, G, P, b, arm, tau, work)
     for b in range(nb):
         X = work[b]
         par = ji[b, 1]
         iv = ji[b, 3]
         nj = ji[b, 4]
+        ax = ji[b, 5]
         acc = X[12:18]  # the velocity is no longer needed
         _motion_in_child(X, t[_GACC : _GACC + 6] if par < 0 else work[par, 12:18], acc)
         for r in range(6):
             acc[r] += X[18 + r]
+        if nj == 1:
+            s = X[93]
+            for r in range(6):
+                s -= X[66 + 3 * r] * acc[r]
+            x = X[84] * s
+            ddq[iv] = x
+            if ax >= 0:
+                acc[ax] += x
+            else:
+                for r in range(6):
+                    acc[r] += G[b, _S0 + 3 * r] * x
+            continue
         w = tmp[:3]
         for c in range(nj):
             s = X[93 + c]
@@ -567,6 +536,108 @@ def aba_lane(ji, G, P, q, v, tau, ddq, work):
             for c in range(nj):
                 s += G[b, _S0 + 3 * r + c] * ddq[iv + c]
             acc[r] += s
+
+
+@njit
+def _aba_backward_1(ji, G, P, b, arm, tau, work):
+    """ABA's pass 2 at a 1-dof body: U = I^A s, D = s.U + alpha, rank-1 update to the parent."""
+    X = work[b]
+    iv = ji[b, 3]
+    ax = ji[b, 5]
+    tmp = work[ji.shape[0], _TMP:]
+    if ax >= 0:
+        for r in range(6):
+            X[66 + 3 * r] = X[30 + 6 * r + ax]
+        D = X[66 + 3 * ax]
+        u = tau[iv] - X[24 + ax]
+    else:
+        D = 0.0
+        u = tau[iv]
+        for r in range(6):
+            s = 0.0
+            for k in range(6):
+                s += X[30 + 6 * r + k] * G[b, _S0 + 3 * k]
+            X[66 + 3 * r] = s
+        for r in range(6):
+            D += G[b, _S0 + 3 * r] * X[66 + 3 * r]
+            u -= G[b, _S0 + 3 * r] * X[24 + r]
+    Di = 1.0 / (D + P[arm + iv])
+    X[84] = Di
+    X[93] = u
+    par = ji[b, 1]
+    if par < 0:
+        return
+    pa = tmp[27:33]
+    ud = Di * u
+    for r in range(6):
+        w = X[66 + 3 * r] * Di
+        for k in range(6):
+            X[30 + 6 * r + k] -= w * X[66 + 3 * k]
+    for r in range(6):
+        s = X[24 + r]
+        for k in range(6):
+            s += X[30 + 6 * r + k] * X[18 + k]
+        pa[r] = s + X[66 + 3 * r] * ud
+    _force_to_parent(X, pa, work[par, 24:30])
+    _inertia_to_parent(X, X[30:66], work[par, 30:66], tmp[33:78])
+
+
+@njit
+def _aba_backward(ji, G, P, b, arm, tau, work):
+    """ABA's pass 2 at a body of nj dofs (see :func:`aba_lane`)."""
+    X = work[b]
+    iv = ji[b, 3]
+    nj = ji[b, 4]
+    tmp = work[ji.shape[0], _TMP:]
+    IA = X[30:66]
+    U = X[66:84]
+    Di = X[84:93]
+    u = X[93:96]
+    D = tmp[:9]
+    for r in range(6):
+        for c in range(nj):
+            s = 0.0
+            for k in range(6):
+                s += IA[6 * r + k] * G[b, _S0 + 3 * k + c]
+            U[3 * r + c] = s
+    for c1 in range(nj):
+        for c2 in range(nj):
+            s = 0.0
+            for r in range(6):
+                s += G[b, _S0 + 3 * r + c1] * U[3 * r + c2]
+            D[3 * c1 + c2] = s
+        D[4 * c1] += P[arm + iv + c1]
+        s = 0.0
+        for r in range(6):
+            s += G[b, _S0 + 3 * r + c1] * X[24 + r]
+        u[c1] = tau[iv + c1] - s
+    _invert(D, nj, Di)
+    par = ji[b, 1]
+    if par < 0:
+        return
+    UD = tmp[9:27]  # U D^-1
+    for r in range(6):
+        for c in range(nj):
+            s = 0.0
+            for k in range(nj):
+                s += U[3 * r + k] * Di[3 * k + c]
+            UD[3 * r + c] = s
+    for r in range(6):  # I^a = I^A - U D^-1 U^T, in place
+        for k in range(6):
+            s = 0.0
+            for c in range(nj):
+                s += UD[3 * r + c] * U[3 * k + c]
+            IA[6 * r + k] -= s
+    pa = tmp[27:33]
+    for r in range(6):  # p^a = p^A + I^a c + U D^-1 u
+        s = X[24 + r]
+        for k in range(6):
+            s += IA[6 * r + k] * X[18 + k]
+        for c in range(nj):
+            s += UD[3 * r + c] * u[c]
+        pa[r] = s
+    _force_to_parent(X, pa, work[par, 24:30])
+    _inertia_to_parent(X, IA, work[par, 30:66], tmp[33:78])
 
 
 @njit
