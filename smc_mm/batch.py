@@ -173,64 +173,25 @@ def simulate_batch(
     Raises:
         ConfigError: no cases, a bad argument, or a reference off the control grid.
     """
-    config = config if config is not None else SimulationConfig()
-    cases = list(cases)
-    if not cases or not all(isinstance(c, BatchCase) for c in cases):
-        raise ConfigError("cases must be a non-empty list of BatchCase")
-    if isinstance(num_threads, bool) or not isinstance(num_threads, int) or num_threads < 1:
-        raise ConfigError(f"num_threads must be an integer >= 1, got {num_threads!r}")
-    nv = robot.nv
-    if actuators is None:
-        actuators = ActuatorLimits.unlimited(robot.coordinate_names)
-    if len(actuators.limits) != nv:
-        raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
-    t = config.time_grid()
-    check_reference(reference, t, nv, config)
-    n, N = len(t), len(cases)
-    names = robot.coordinate_names
-    plants = _variant_models(robot, [c.plant for c in cases])
-    nominals = _variant_models(robot, [c.nominal for c in cases])
-    controllers = [c.controller(nominals[c.nominal]) for c in cases]
-    lanes = []
-    for i, c in enumerate(cases):
-        for name, off in (("z_offset", c.z_offset), ("zd_offset", c.zd_offset)):
-            if off is not None and len(off) != nv:
-                raise ConfigError(f"case {i}: {name} has {len(off)} entries, the robot nv={nv}")
-        q0, v0 = initial_state(plants[c.plant], reference, c.z_offset, c.zd_offset)
-        check_passive_step(plants[c.plant], q0, config)
-        d = None if c.disturbance is None else c.disturbance.sample(t, names)
-        dq, dv = (None, None) if c.noise is None else c.noise.sample(n, names)
-        lane = engine_lane(controllers[i], c.nominal, q0, v0, dq, dv, d)
-        lane.plant = c.plant
-        lanes.append(lane)
-
     wall = time.perf_counter()
-    with np.errstate(invalid="ignore", over="ignore"):  # runaway lanes may overflow first
-        res = run(robot, lanes, reference, actuators, config, plants, nominals, num_threads)
+    br = run_batch(robot, reference, actuators, config, cases, num_threads=num_threads)
+    res, t, n, N = br.run, br.t, len(br.t), len(br.cases)
     loop_s = res.loop_s
-
     out: list = []
-    runaway = Runaway(robot, config)
-    described = {v: describe_plant(m, actuators) for v, m in plants.items()}
-    for i, c in enumerate(cases):
-        Q, V, TAU, S = res.lane(i)  # fresh arrays: no view pins the batch
+    described = {v: describe_plant(m, br.actuators) for v, m in br.plants.items()}
+    for i, c in enumerate(br.cases):
         outcome: Any
-        if i in res.stopped:
-            k = res.stopped[i]
-            try:
-                runaway.raise_at(t[: k + 1], Q[: k + 1], V[: k + 1])
-            except SimulationDivergedError as exc:
-                outcome = exc
-        elif (error := torque_error(t, TAU)) is not None:
-            outcome = error
+        if i in br.failed:
+            outcome = br.failed[i]
         else:
+            Q, V, TAU, S = res.lane(i)  # fresh arrays: no view pins the batch
             meta = {**run_metadata(c.disturbance, c.noise, metadata), "case": c.describe()}
             outcome = assemble(
-                plants[c.plant],
-                controllers[i].describe(),
+                br.plants[c.plant],
+                br.controllers[i].describe(),
                 reference,
-                actuators,
-                config,
+                br.actuators,
+                br.config,
                 t,
                 Q,
                 V,
@@ -249,3 +210,79 @@ def simulate_batch(
             }
         out.append(collect(i, outcome) if collect is not None else outcome)
     return out
+
+
+@dataclass
+class BatchRun:
+    """A batch stepped by the engine, before any result is assembled.
+
+    Attributes:
+        run: The engine's histories (:class:`~smc_mm.engine.EngineRun`).
+        cases: The batch cases; ``controllers`` their controllers.
+        plants: Plant models by variant; ``actuators``, ``config``, ``t`` as run.
+        failed: Case index -> the :class:`~smc_mm.errors.SimulationDivergedError` that stopped
+            it (a runaway, or a non-finite commanded torque).
+    """
+
+    run: Any
+    cases: list
+    controllers: list
+    plants: dict
+    actuators: ActuatorLimits
+    config: SimulationConfig
+    t: np.ndarray
+    failed: dict
+
+
+def run_batch(robot, reference, actuators, config, cases, *, num_threads: int = 1) -> BatchRun:
+    """Step the cases in lockstep and find the failed ones (arguments of :func:`simulate_batch`).
+
+    The lanes that did not fail hold in ``run``'s histories exactly what
+    :func:`simulate_batch` assembles into their results.
+    """
+    config = config if config is not None else SimulationConfig()
+    cases = list(cases)
+    if not cases or not all(isinstance(c, BatchCase) for c in cases):
+        raise ConfigError("cases must be a non-empty list of BatchCase")
+    if isinstance(num_threads, bool) or not isinstance(num_threads, int) or num_threads < 1:
+        raise ConfigError(f"num_threads must be an integer >= 1, got {num_threads!r}")
+    nv = robot.nv
+    if actuators is None:
+        actuators = ActuatorLimits.unlimited(robot.coordinate_names)
+    if len(actuators.limits) != nv:
+        raise ConfigError(f"{len(actuators.limits)} actuator limits for nv={nv} coordinates")
+    t = config.time_grid()
+    check_reference(reference, t, nv, config)
+    n = len(t)
+    names = robot.coordinate_names
+    plants = _variant_models(robot, [c.plant for c in cases])
+    nominals = _variant_models(robot, [c.nominal for c in cases])
+    controllers = [c.controller(nominals[c.nominal]) for c in cases]
+    lanes = []
+    for i, c in enumerate(cases):
+        for name, off in (("z_offset", c.z_offset), ("zd_offset", c.zd_offset)):
+            if off is not None and len(off) != nv:
+                raise ConfigError(f"case {i}: {name} has {len(off)} entries, the robot nv={nv}")
+        q0, v0 = initial_state(plants[c.plant], reference, c.z_offset, c.zd_offset)
+        check_passive_step(plants[c.plant], q0, config)
+        d = None if c.disturbance is None else c.disturbance.sample(t, names)
+        dq, dv = (None, None) if c.noise is None else c.noise.sample(n, names)
+        lane = engine_lane(controllers[i], c.nominal, q0, v0, dq, dv, d)
+        lane.plant = c.plant
+        lanes.append(lane)
+
+    with np.errstate(invalid="ignore", over="ignore"):  # runaway lanes may overflow first
+        res = run(robot, lanes, reference, actuators, config, plants, nominals, num_threads)
+    failed: dict = {}
+    runaway = Runaway(robot, config)
+    for i, k in res.stopped.items():
+        Q, V = (np.ascontiguousarray(x[: k + 1, i]) for x in (res.Q, res.V))
+        try:
+            runaway.raise_at(t[: k + 1], Q, V)
+        except SimulationDivergedError as exc:
+            failed[i] = exc
+    finite = np.isfinite(res.TAU).all(axis=(0, 2))
+    for i in np.flatnonzero(~finite).tolist():
+        if i not in failed:
+            failed[i] = torque_error(t, np.ascontiguousarray(res.TAU[:, i]))
+    return BatchRun(res, cases, controllers, plants, actuators, config, t, failed)

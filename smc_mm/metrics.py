@@ -56,6 +56,7 @@ import numpy as np
 
 from ._validate import check_instance, check_real
 from .errors import ConfigError
+from .lane_metrics import LaneMetrics, limits_of, stalls_of
 from .result import SimulationResult
 
 __all__ = [
@@ -63,8 +64,10 @@ __all__ = [
     "compute_metrics",
     "held_orientation",
     "limit_violations",
+    "orientation_angles",
     "orientation_errors",
     "rotation_angle",
+    "tracking_metrics",
 ]
 
 
@@ -151,6 +154,24 @@ _RUN_WIDE = (
     "orientation_rms_error_rad",
     "orientation_max_error_rad",
 )
+#: by_joint's keys and the per-joint lists they repeat.
+_BY_JOINT = {
+    "rms_error": "joint_rms_error",
+    "max_error": "joint_max_error",
+    "chattering_index": "chattering_index",
+    "chattering_index_steady": "chattering_index_steady",
+    "saturation_margin": "saturation_margin",
+    "saturated_fraction": "saturated_fraction",
+    "control_effort_rms": "control_effort_rms",
+    "velocity_limit": "velocity_limit",
+    "time_above_velocity_limit_s": "time_above_velocity_limit_s",
+    "peak_speed_ratio": "peak_speed_ratio",
+    "position_limit_excursion": "position_limit_excursion",
+    "time_outside_position_limits_s": "time_outside_position_limits_s",
+    "effort_limit": "effort_limit",
+    "time_above_effort_s": "time_above_effort_s",
+    "peak_effort_ratio": "peak_effort_ratio",
+}
 _PER_JOINT = (
     "joint_rms_error",
     "joint_max_error",
@@ -196,23 +217,6 @@ def limit_violations(record: Mapping) -> list[str]:
     return out
 
 
-def _limits(result: SimulationResult, names: list[str]) -> tuple[np.ndarray, ...]:
-    """(lower, upper, velocity, effort) per named joint from the metadata (inf when absent)."""
-    meta = result.metadata.get("joint_limits") or {}
-    out = np.empty((4, len(names)))
-    for j, name in enumerate(names):
-        entry = meta.get(name) or {}
-        for row, key, none in (
-            (0, "lower", -np.inf),
-            (1, "upper", np.inf),
-            (2, "velocity", np.inf),
-            (3, "effort", np.inf),
-        ):
-            x = entry.get(key)
-            out[row, j] = none if x is None else float(x)
-    return out[0], out[1], out[2], out[3]
-
-
 def rotation_angle(R_ref: np.ndarray, R: np.ndarray) -> np.ndarray:
     r"""Angle [rad] of the rotation :math:`E = R_{ref}^T R` for stacks of matrices (N, 3, 3).
 
@@ -248,26 +252,24 @@ def orientation_errors(result: SimulationResult) -> np.ndarray | None:
     held = held_orientation(result)
     if held is None:
         return None
+    return orientation_angles(result.rebuild_robot(), held, result.q, result.z_ref)
+
+
+def orientation_angles(robot, held, q: np.ndarray, z_ref: np.ndarray) -> np.ndarray:
+    """Rotation angle [rad] of the ee frame along configurations q (N, nq) against ``held``.
+
+    ``held`` is ``"initial"`` (the rotation at the reference's first sample ``z_ref[0]``) or
+    [roll, pitch, yaw] [rad].
+    """
     import pinocchio as pin
 
-    robot = result.rebuild_robot()
-    R = robot.frame_rotations(result.q)
+    R = robot.frame_rotations(q)
     if held == "initial":
-        q_ref0 = robot.coords.configuration(np.asarray(result.z_ref)[:1])
+        q_ref0 = robot.coords.configuration(np.asarray(z_ref)[:1])
         R_ref = robot.frame_rotations(q_ref0)[0]
     else:
         R_ref = pin.rpy.rpyToMatrix(*[float(x) for x in held])
     return rotation_angle(np.broadcast_to(R_ref, R.shape), R)
-
-
-def _sample_period(t: np.ndarray) -> float:
-    return float((t[-1] - t[0]) / (len(t) - 1)) if len(t) > 1 else 0.0
-
-
-def _total_variation_rate(tau: np.ndarray, t: np.ndarray) -> np.ndarray:
-    if len(t) < 2:
-        return np.zeros(tau.shape[1])
-    return np.abs(np.diff(tau, axis=0)).sum(axis=0) / (t[-1] - t[0])
 
 
 def compute_metrics(result: SimulationResult, transient: float = 1.0) -> TrackingMetrics:
@@ -292,85 +294,39 @@ def compute_metrics(result: SimulationResult, transient: float = 1.0) -> Trackin
             f"transient window t >= {transient} s leaves fewer than 2 samples of a run "
             f"ending at {t[-1]:.3f} s"
         )
-    ee_err = result.ee_error[window]
-    e = np.abs(result.error[window])
     arm = np.asarray(result.arm_index, dtype=int)
     names = [result.coordinate_names[i] for i in arm]
-
-    applied = result.tau_applied[:, arm]
-    commanded = result.tau_cmd[:, arm]
-    limit = result.tau_limit[:, arm]
-    stall_meta = result.metadata.get("actuators", {})
-    norm = np.empty(len(arm))
-    for j, name in enumerate(names):
-        k1 = (stall_meta.get(name) or {}).get("stall")
-        if k1 is None or not np.isfinite(k1):
-            peak = float(np.max(np.abs(applied[:, j]))) if len(applied) else 0.0
-            k1 = peak if peak > 0 else 1.0
-        norm[j] = k1
-
-    chat = _total_variation_rate(applied, t) / norm
-    chat_steady = _total_variation_rate(applied[window], t[window]) / norm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(limit > 0, np.abs(applied) / limit, 1.0)
-    margin = np.min(1.0 - ratio, axis=0) if len(t) else np.ones(len(arm))
-    saturated = np.mean(np.abs(commanded) > limit, axis=0)
-    effort = np.sqrt(np.mean(result.tau_applied**2, axis=0))
-
-    lower, upper, vlim, elim = _limits(result, names)
-    dt = _sample_period(t)
-    speed = np.abs(np.asarray(result.v)[:, arm])
-    position = np.asarray(result.z)[:, arm]
-    above = speed > vlim
-    with np.errstate(divide="ignore", invalid="ignore"):
-        peak_ratio = np.where(np.isfinite(vlim), np.max(speed, axis=0, initial=0.0) / vlim, 0.0)
-    beyond = np.maximum(np.maximum(lower - position, position - upper), 0.0)
-    outside = beyond > 0
-    load = np.abs(applied)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        effort_ratio = np.where(np.isfinite(elim), np.max(load, axis=0, initial=0.0) / elim, 0.0)
-    per_joint = {
-        "velocity_limit": [float(x) if np.isfinite(x) else None for x in vlim],
-        "time_above_velocity_limit_s": (above.sum(axis=0) * dt).tolist(),
-        "peak_speed_ratio": peak_ratio.tolist(),
-        "position_limit_excursion": np.max(beyond, axis=0, initial=0.0).tolist(),
-        "time_outside_position_limits_s": (outside.sum(axis=0) * dt).tolist(),
-        "effort_limit": [float(x) if np.isfinite(x) else None for x in elim],
-        "time_above_effort_s": ((load > elim).sum(axis=0) * dt).tolist(),
-        "peak_effort_ratio": effort_ratio.tolist(),
-    }
-    named = {
-        "rms_error": np.sqrt(np.mean(e[:, arm] ** 2, axis=0)).tolist(),
-        "max_error": np.max(e[:, arm], axis=0).tolist(),
-        "chattering_index": chat.tolist(),
-        "chattering_index_steady": chat_steady.tolist(),
-        "saturation_margin": np.clip(margin, 0.0, 1.0).tolist(),
-        "saturated_fraction": saturated.tolist(),
-        "control_effort_rms": effort[arm].tolist(),
-        **per_joint,
-    }
-    by_joint = {n: {key: vals[j] for key, vals in named.items()} for j, n in enumerate(names)}
     angle = orientation_errors(result)
-    if angle is not None:
-        angle = angle[window]
+    acc = LaneMetrics(
+        t,
+        transient,
+        arm,
+        stalls_of(result.metadata.get("actuators") or {}, names),
+        limits_of(result.metadata.get("joint_limits") or {}, names),
+        oriented=angle is not None,
+    )
+    acc.add(
+        result.error[:, None],
+        result.ee_error[:, None],
+        np.asarray(result.tau_applied, dtype=float)[:, None],
+        np.asarray(result.tau_cmd, dtype=float)[:, None],
+        np.asarray(result.tau_limit, dtype=float)[:, None],
+        np.asarray(result.v, dtype=float)[:, None],
+        np.asarray(result.z, dtype=float)[:, None],
+        None if angle is None else angle[:, None],
+    )
+    (fields,) = acc.finish()
+    return tracking_metrics(fields, names, list(result.coordinate_names))
+
+
+def tracking_metrics(fields: dict, joint_names, coordinate_names) -> TrackingMetrics:
+    """The :class:`TrackingMetrics` of one lane of :class:`~smc_mm.lane_metrics.LaneMetrics`."""
+    by_joint = {
+        n: {key: fields[f][j] for key, f in _BY_JOINT.items()} for j, n in enumerate(joint_names)
+    }
     return TrackingMetrics(
-        transient=float(transient),
-        ee_rms_error_m=float(np.sqrt(np.mean(ee_err**2))),
-        ee_max_error_m=float(np.max(ee_err)),
-        orientation_rms_error_rad=None if angle is None else float(np.sqrt(np.mean(angle**2))),
-        orientation_max_error_rad=None if angle is None else float(np.max(angle)),
-        joint_names=names,
-        joint_rms_error=named["rms_error"],
-        joint_max_error=named["max_error"],
-        chattering_index=chat.tolist(),
-        chattering_index_steady=chat_steady.tolist(),
-        saturation_margin=named["saturation_margin"],
-        saturated_fraction=saturated.tolist(),
-        control_effort_rms=named["control_effort_rms"],
-        **per_joint,
-        coordinate_names=list(result.coordinate_names),
-        coordinate_rms_error=np.sqrt(np.mean(e**2, axis=0)).tolist(),
-        coordinate_max_error=np.max(e, axis=0).tolist(),
-        coordinate_effort_rms=effort.tolist(),
+        **fields,
+        joint_names=list(joint_names),
+        coordinate_names=list(coordinate_names),
         by_joint=by_joint,
     )

@@ -44,8 +44,13 @@ def _by_name(names, values, what: str) -> np.ndarray:
     return arr
 
 
-def prepare(scenario: Scenario) -> Prepared:
+def prepare(scenario: Scenario, reference: JointReference | None = None) -> Prepared:
     """Build the models and the reference of a scenario (all validation happens here).
+
+    Args:
+        scenario: The scenario.
+        reference: Its reference when already computed (a sweep computes it once and ships it
+            to every worker); ``None``: solve the inverse kinematics here.
 
     Raises:
         UrdfError, FrameError, ConfigError, UnreachableError: see the called constructors.
@@ -57,15 +62,21 @@ def prepare(scenario: Scenario) -> Prepared:
         plant.nq, plant.nv, runs, what=f"{scenario.source}: simulation."
     )
     t = scenario.simulation.time_grid()
-    reference = joint_reference(
-        plant,
-        t,
-        scenario.base_path,
-        scenario.ee_path,
-        ik=scenario.ik,
-        elbow=scenario.elbow,
-        options=scenario.ik_options,
-    )
+    if reference is None:
+        reference = joint_reference(
+            plant,
+            t,
+            scenario.base_path,
+            scenario.ee_path,
+            ik=scenario.ik,
+            elbow=scenario.elbow,
+            options=scenario.ik_options,
+        )
+    elif reference.z.shape != (len(t), plant.nv) or not np.array_equal(reference.t, t):
+        raise ConfigError(
+            f"{scenario.source}: the shipped reference has {reference.z.shape} samples, the "
+            f"scenario's grid needs ({len(t)}, {plant.nv})"
+        )
     actuators = resolve_actuators(plant, scenario.actuators, scenario.source)
     names = plant.coordinate_names
     q0, v0 = initial_state(

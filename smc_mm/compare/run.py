@@ -42,7 +42,7 @@ from ..output_dir import OutputFolder
 from ..scenario import Scenario, scenario_from_dict
 from ..scenario.table import jsonable
 from ..sweep.cases import batch_case, n_chunks, sweep_cases
-from ..sweep.engine import context_for, run_full
+from ..sweep.engine import context_for, run_full, shared_payload
 from ..sweep.executors import Embedded
 from ..sweep.run import payload_of
 from ..sweep.store import spec_hash
@@ -69,7 +69,7 @@ def _payload(sub: Scenario) -> dict:
             batch_case(sub, case, ctx.coordinates)
         except ConfigError:
             pass  # a drawn value out of range: that draw is recorded as failed
-    return payload
+    return shared_payload(payload)
 
 
 def run_controller(sub: Scenario, executor) -> tuple[list[dict], object]:

@@ -17,7 +17,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..batch import simulate_batch
+from ..batch import run_batch, simulate_batch
+from ..batch_metrics import batch_metrics
 from ..errors import ConfigError, SimulationDivergedError
 from ..metrics import TrackingMetrics, compute_metrics
 from ..runner import Prepared, prepare
@@ -33,6 +34,7 @@ __all__ = [
     "payload_key",
     "run_chunk",
     "run_full",
+    "shared_payload",
 ]
 
 #: TrackingMetrics lists given per tracked coordinate; the other lists are per arm joint.
@@ -44,14 +46,19 @@ _REGROUPED = ("by_joint",)
 
 @dataclass
 class SweepContext:
-    """What every chunk of one sweep shares in a process: the scenario and its models."""
+    """What every chunk of one sweep shares in a process: the scenario and its models.
+
+    ``reference``: the sweep's reference when already computed (by the process that started
+    the sweep, shipped in the payload), so no worker solves the inverse kinematics again.
+    """
 
     scenario: Scenario
     seed: int | None
+    reference: object = None
     prepared: Prepared = field(init=False)
 
     def __post_init__(self) -> None:
-        self.prepared = prepare(self.scenario)
+        self.prepared = prepare(self.scenario, self.reference)
         plant = self.prepared.plant
         joints = [str(n) for n in plant.model.names[1:]]
         check_parameters(self.scenario, self.scenario.sweep, plant.coordinate_names, joints)
@@ -66,6 +73,36 @@ class SweepContext:
         """Arm joint names (those the per-joint metrics use)."""
         names = self.coordinates
         return [names[i] for i in self.prepared.plant.arm_v_index]
+
+    @property
+    def orientation(self):
+        """The held ``[ik] orientation`` (``"initial"`` or [roll, pitch, yaw]), or ``None``."""
+        held = (self.scenario.describe().get("ik") or {}).get("orientation", "none")
+        return None if held in (None, "none") else held
+
+    def records(self, cases: list[SweepCase]) -> list[dict]:
+        """The flat record of every case, simulated as one batch.
+
+        No case becomes a result: the metrics are computed on the batch's histories
+        (:func:`~smc_mm.batch_metrics.batch_metrics`), equal to ``compute_metrics`` of the
+        case's result bit for bit.
+        """
+        batch, slots, out = [], [], [None] * len(cases)
+        for j, case in enumerate(cases):
+            try:
+                batch.append(batch_case(self.scenario, case, self.coordinates))
+                slots.append(j)
+            except ConfigError as exc:
+                out[j] = record(self, case, exc)
+        if not batch:
+            return out
+        p = self.prepared
+        br = run_batch(p.plant, p.reference, p.actuators, self.scenario.simulation, batch)
+        metrics = batch_metrics(br, p.reference, self.scenario.transient, self.orientation)
+        for i, j in enumerate(slots):
+            outcome = br.failed[i] if i in br.failed else metrics_dict(*metrics.pop(i))
+            out[j] = record(self, cases[j], outcome)
+        return out
 
     def run(self, cases: list[SweepCase], collect=None) -> list:
         """Simulate the cases as one batch; per case a result, a divergence or a ConfigError.
@@ -105,7 +142,8 @@ def payload_key(payload: dict) -> str:
     The spec hash alone is not enough: two seedless random-draw sweeps of one file share it
     but draw from different seeds.
     """
-    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), default=str)
+    plain = {k: v for k, v in payload.items() if k != "reference"}  # derived from the rest
+    text = json.dumps(plain, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
@@ -113,7 +151,8 @@ def context_for(payload: dict) -> SweepContext:
     """The process's context of a sweep (built once per process and payload).
 
     ``payload`` is plain data that crosses process and machine boundaries: the scenario's
-    parsed table (``raw``), its ``base_dir`` and ``source``, the ``seed`` and the ``hash``.
+    parsed table (``raw``), its ``base_dir`` and ``source``, the ``seed`` and the ``hash``,
+    and (:func:`shared_payload`) the sweep's ``reference``, computed once for the sweep.
     The context is cached under :func:`payload_key` (spec hash, seed, paths together).
     """
     key = payload_key(payload)
@@ -123,8 +162,18 @@ def context_for(payload: dict) -> SweepContext:
             payload["raw"], Path(base) if base else None, payload["source"]
         )
         _CONTEXTS.clear()  # one sweep at a time per process
-        _CONTEXTS[key] = SweepContext(scenario, payload["seed"])
+        _CONTEXTS[key] = SweepContext(scenario, payload["seed"], payload.get("reference"))
     return _CONTEXTS[key]
+
+
+def shared_payload(payload: dict) -> dict:
+    """``payload`` with the sweep's reference (IK solved once, here) for every worker and chunk.
+
+    The reference is copied without its cached float rows (they are rebuilt where used), so
+    what crosses to a worker is its arrays only.
+    """
+    ref = context_for(payload).prepared.reference
+    return payload | {"reference": dataclasses.replace(ref)}
 
 
 def metric_columns(coordinates, joints) -> list[str]:
@@ -173,8 +222,14 @@ def _diverged_at(exc: Exception) -> float:
     return float(m.group(1)) if m else float("nan")
 
 
+def metrics_dict(fields: dict, joints, coordinates) -> dict:
+    """``compute_metrics(...).to_dict()`` of a lane of :func:`.batch_metrics.batch_metrics`."""
+    d = fields | {"joint_names": joints, "coordinate_names": coordinates, "by_joint": {}}
+    return {f.name: d[f.name] for f in dataclasses.fields(TrackingMetrics)}
+
+
 def record(ctx: SweepContext, case: SweepCase, outcome) -> dict:
-    """The flat record of one case's outcome."""
+    """The flat record of one case's outcome (a result, its metrics dict, or an error)."""
     rec = {"case": case.index, "case_id": case.id, **case.params}
     if isinstance(outcome, SimulationDivergedError):
         rec.update(status="diverged", diverged_at_s=_diverged_at(outcome), message=str(outcome))
@@ -182,7 +237,10 @@ def record(ctx: SweepContext, case: SweepCase, outcome) -> dict:
         rec.update(status="invalid", diverged_at_s=float("nan"), message=str(outcome))
     else:
         rec.update(status="ok", diverged_at_s=float("nan"), message="")
-        metrics = compute_metrics(outcome, ctx.scenario.transient).to_dict()
+        if isinstance(outcome, dict):
+            metrics = outcome
+        else:
+            metrics = compute_metrics(outcome, ctx.scenario.transient).to_dict()
         rec.update(flatten_metrics(metrics))
     return rec
 
@@ -196,7 +254,7 @@ def run_chunk(payload: dict, chunk: int) -> tuple[int, list[dict], float]:
     start = time.perf_counter()
     ctx = context_for(payload)
     cases = chunk_cases(ctx.scenario.sweep, ctx.seed, chunk)
-    records = ctx.run(cases, collect=lambda case, outcome: record(ctx, case, outcome))
+    records = ctx.records(cases)
     return chunk, records, time.perf_counter() - start
 
 

@@ -166,7 +166,8 @@ class DaskExecutor:
 
         if self.client is None:
             self.start()
-        futures = self.client.map(run_chunk, [payload] * len(chunks), list(chunks), pure=False)
+        (shared,) = self.client.scatter([payload], broadcast=True)  # sent once per worker
+        futures = self.client.map(run_chunk, [shared] * len(chunks), list(chunks), pure=False)
         for f in as_completed(futures):
             try:
                 result = f.result()

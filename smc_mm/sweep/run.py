@@ -26,7 +26,7 @@ from ..errors import ConfigError
 from ..output_dir import OutputFolder
 from ..scenario import Scenario
 from .cases import case_index, chunk_cases, n_chunks, sweep_cases
-from .engine import context_for, flatten_metrics, metric_columns, run_full
+from .engine import context_for, flatten_metrics, metric_columns, run_full, shared_payload
 from .executors import Embedded
 from .progress import Progress
 from .store import KIND, SweepStore, spec_hash
@@ -171,6 +171,7 @@ def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, f
     # Validate everything (models, names, every case's parameters) before writing anything.
     payload = payload_of(scenario, digest, seed)
     ctx = context_for(payload)  # the very context the embedded executor then runs chunks in
+    payload = shared_payload(payload)  # the reference, solved once, goes to every chunk
     sweep_cases(spec, seed)
     marker = template | {"seed": seed, "sums": [None] * len(sizes)}
     rules = RecordRules(tuple(spec.names), tuple(metric_columns(ctx.coordinates, ctx.joints)))
