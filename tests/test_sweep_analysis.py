@@ -95,8 +95,8 @@ def test_figures_draw_from_a_table():
     fig = plot_heatmaps(df, lam, k)
     ax = fig.axes[0]
     assert ax.get_xscale() == "log" and ax.get_yscale() == "linear"
-    marked = [ln for ln in ax.lines if ln.get_marker() == "o"]
-    assert len(marked) == 4  # the paper's four cases are all on this grid
+    marked = [p for p in ax.patches if p.get_gid() == "paper_case"]
+    assert len(marked) == 4  # the paper's four cases are all on this grid: their cells outlined
     plot_pareto(df)
     plot_montecarlo(df)
     import matplotlib.pyplot as plt

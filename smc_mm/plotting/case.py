@@ -21,7 +21,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ConfigError
-from .style import ACTUAL, COMMANDED, LIMIT, REFERENCE, case_label, joint_label, new_figure
+from .style import (
+    ACTUAL,
+    COMMANDED,
+    LIMIT,
+    REFERENCE,
+    case_label,
+    joint_label,
+    new_figure,
+    series_colors,
+)
 
 __all__ = [
     "PANELS_PER_PAGE",
@@ -365,8 +374,9 @@ def plot_errors(result, fig=None, *, title: str | None = None):
             )
             ax.set_yticks([])
         else:
-            for i in idx:
-                ax.semilogy(t, values[:, i], linewidth=1.0, label=_name(result, i), gid=f"s{i}")
+            for i, color in zip(idx, series_colors(len(idx))):
+                label = _name(result, i)
+                ax.semilogy(t, values[:, i], linewidth=1.0, color=color, label=label, gid=f"s{i}")
             _floor_log_axis(ax, values[:, idx])
             ax.grid(alpha=0.3)
             ncol = -(-len(idx) // 10)  # at most 10 names per legend column

@@ -23,11 +23,13 @@ __all__ = [
     "COMMANDED",
     "LIMIT",
     "REFERENCE",
+    "SERIES_COLORS",
     "blank_figure",
     "case_label",
     "joint_label",
     "new_figure",
     "save_figures",
+    "series_colors",
 ]
 
 #: Line styles (matplotlib keyword dicts), shared by every figure.
@@ -35,6 +37,12 @@ ACTUAL: dict[str, Any] = {"linestyle": "-", "linewidth": 1.4}
 REFERENCE: dict[str, Any] = {"linestyle": "--", "linewidth": 1.2, "color": "0.25"}
 COMMANDED: dict[str, Any] = {"linestyle": "-", "linewidth": 0.8, "alpha": 0.35, "color": "tab:gray"}
 LIMIT: dict[str, Any] = {"linestyle": ":", "linewidth": 1.4, "color": "tab:red"}
+
+SERIES_COLORS = (
+    "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
+    "#17becf", "#ff7f0e", "#7f7f7f", "#393b79", "#d62728", "#637939",
+)  # fmt: skip
+"""Twelve distinct colours of per-joint (or per-case) series: up to 12 never share one."""
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 
@@ -64,6 +72,15 @@ def blank_figure(fig=None, figsize=(7.0, 4.5)):
         return plt.figure(figsize=figsize, layout="constrained")
     fig.clear()
     return fig
+
+
+def series_colors(n: int) -> list:
+    """``n`` distinct colours: :data:`SERIES_COLORS` up to 12, evenly spaced hues beyond."""
+    if n <= len(SERIES_COLORS):
+        return list(SERIES_COLORS[:n])
+    from matplotlib import colormaps
+
+    return [colormaps["turbo"](x) for x in np.linspace(0.05, 0.95, n)]
 
 
 def joint_label(name: str) -> str:

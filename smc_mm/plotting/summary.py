@@ -19,16 +19,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import ConfigError
-from .style import blank_figure, case_label, joint_label
+from .style import blank_figure, case_label, joint_label, series_colors
 
 __all__ = ["plot_summary"]
 
 _REQUIRED = ("ee_rms_error_m", "chattering_index", "saturation_margin")
-_JOINT_COLORS = (
-    "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
-    "#17becf", "#ff7f0e", "#7f7f7f", "#393b79", "#d62728", "#637939",
-)  # fmt: skip
-"""Twelve distinct bar colours: up to 12 joints never share one."""
 
 
 def _per_joint(cases: Sequence[Mapping], key: str) -> np.ndarray:
@@ -82,19 +77,63 @@ def _maybe_log(ax, values: np.ndarray) -> None:
 
 
 def _grouped_bars(ax, values: np.ndarray, joint_names: Sequence[str], scale: float = 1.0):
+    """Bars per case and joint; returns the value labels (see :func:`_fit_values`)."""
     ncase, njoint = values.shape
     width = 0.8 / njoint
     x = np.arange(ncase)
+    colors = series_colors(njoint)
+    texts = []
     for j in range(njoint):
         bars = ax.bar(
             x + (j - (njoint - 1) / 2) * width,
             scale * values[:, j],
             width,
-            color=_JOINT_COLORS[j % len(_JOINT_COLORS)],
+            color=colors[j],
             label=joint_names[j],
         )
         if ncase * njoint <= 16:  # value labels while they fit; zero bars stay readable
-            ax.bar_label(bars, labels=[_short(v) for v in scale * values[:, j]], fontsize=7)
+            labels = [_short(v) for v in scale * values[:, j]]
+            texts += ax.bar_label(bars, labels=labels, fontsize=7)
+    if texts:
+        ax.margins(y=0.15)  # head room for the labels above the tallest bar
+    return texts
+
+
+def _clash(a, b, tol: float = -2.0) -> bool:
+    """Boxes closer than a 2 px gap (a negative ``tol`` [px]): a margin for other dpis."""
+    return min(a.x1, b.x1) - max(a.x0, b.x0) > tol and min(a.y1, b.y1) - max(a.y0, b.y0) > tol
+
+
+def _fit_values(fig, groups: dict) -> None:
+    """Keep the bar value labels of each axes readable, or drop them.
+
+    Labels that collide (with each other or the title) or rise out of the axes are turned
+    upright with more head room; if they still do, that axes shows no values (all or none, so
+    no bar is left unlabelled beside labelled ones).
+    """
+    groups = {ax: texts for ax, texts in groups.items() if texts}
+    for attempt in ("upright", "drop"):
+        if not groups:
+            return
+        fig.draw_without_rendering()  # the final layout: the labels' sizes on the canvas
+        renderer = fig.canvas.get_renderer()
+        for ax, texts in list(groups.items()):
+            boxes = [t.get_window_extent(renderer) for t in texts]
+            frame = ax.get_window_extent(renderer)
+            title = ax.title.get_window_extent(renderer)
+            bad = any(
+                b.y1 > frame.y1 + 1 or _clash(b, title) or any(_clash(b, c) for c in boxes[i + 1 :])
+                for i, b in enumerate(boxes)
+            )
+            if not bad:
+                del groups[ax]
+            elif attempt == "upright":
+                for t in texts:
+                    t.set_rotation(90)
+                ax.margins(y=0.35)
+            else:
+                for t in texts:
+                    t.remove()
 
 
 def _default_window(results) -> tuple[float, float]:
@@ -173,13 +212,13 @@ def plot_summary(
     ax.set_title("End-effector tracking error (bars RMS, ◆ max)")
 
     ax = axes["chatter"]
-    _grouped_bars(ax, chatter, joint_names)
+    values = {ax: _grouped_bars(ax, chatter, joint_names)}
     _maybe_log(ax, chatter)
     ax.set_ylabel("chattering index [-]")
     ax.set_title("Torque chattering per joint")
 
     ax = axes["margin"]
-    _grouped_bars(ax, margin, joint_names)
+    values[ax] = _grouped_bars(ax, margin, joint_names)
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.set_ylabel("saturation margin [-]")
     ax.set_title("Saturation margin per joint (0 = at the limit)")
@@ -187,7 +226,7 @@ def plot_summary(
     bar_axes = [axes["error"], axes["chatter"], axes["margin"]]
     if frac is not None:
         ax = axes["fraction"]
-        _grouped_bars(ax, frac, joint_names, scale=100.0)
+        values[ax] = _grouped_bars(ax, frac, joint_names, scale=100.0)
         ax.set_ylabel("time saturated [%]")
         ax.set_title("Share of time at the torque limit")
         bar_axes.append(ax)
@@ -195,14 +234,27 @@ def plot_summary(
         ax.set_xticks(x, [_tick(lab) for lab in labels])
         ax.grid(axis="y", alpha=0.3)
     handles, names = axes["chatter"].get_legend_handles_labels()
-    ncol = min(len(names), 8)  # many joints: the legend wraps instead of running off
+    ncol = _legend_columns(fig, names)  # many or long names: the legend wraps, never runs off
     # below the panels: a wide legend at the top ran into the figure's title
     fig.legend(handles, names, loc="outside lower center", ncol=ncol, frameon=False)
 
     if results:
         _torque_panel(axes["torque"], results, labels, window)
     fig.suptitle("Gain cases compared")
+    _fit_values(fig, values)
     return fig
+
+
+def _legend_columns(fig, names: Sequence[str], fontsize: float = 10.0) -> int:
+    """Columns of a figure-wide legend so that its widest row fits the figure's width."""
+    from matplotlib.font_manager import FontProperties
+
+    renderer = fig.canvas.get_renderer()
+    prop = FontProperties(size=fontsize)
+    px = fig.dpi / 72.0 * fontsize  # one font size [px]
+    widest = max(renderer.get_text_width_height_descent(n, prop, ismath=False)[0] for n in names)
+    entry = widest + (2.0 + 0.8 + 2.0) * px  # handle, handle-text pad, column spacing
+    return max(1, min(len(names), 8, int(0.95 * fig.bbox.width // entry)))
 
 
 def _torque_panel(ax, results, labels, window) -> None:
@@ -210,6 +262,7 @@ def _torque_panel(ax, results, labels, window) -> None:
     if not b > a:
         raise ConfigError(f"window must be (t_start, t_end) with t_end > t_start, got {window!r}")
     name = None
+    colors = series_colors(len(results))
     for n, (result, label) in enumerate(zip(results, labels)):
         t = np.asarray(result.t)
         keep = (t >= a) & (t <= b)
@@ -222,7 +275,9 @@ def _torque_panel(ax, results, labels, window) -> None:
         if name is None and j < len(result.coordinate_names):
             name = joint_label(result.coordinate_names[j])
         tau = np.asarray(result.tau_applied)[keep, j]
-        ax.plot(t[keep], tau, linewidth=1.0, label=label, zorder=3 + len(results) - n)  # 1st on top
+        ax.plot(
+            t[keep], tau, linewidth=1.0, color=colors[n], label=label, zorder=3 + len(results) - n
+        )  # the first case on top
     ax.set_xlim(a, b)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("applied torque [N m]")
