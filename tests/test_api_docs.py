@@ -63,9 +63,10 @@ def test_every_public_name_has_a_docstring(module):
     assert not missing, f"undocumented public names: {missing}"
 
 
-def test_sphinx_builds_with_warnings_as_errors(tmp_path):
-    """sphinx-build -W: no RST error in any docstring; the pages hold what they promise."""
-    out = tmp_path / "html"
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """The HTML docs built by ``sphinx-build -W`` (its process result and output folder)."""
+    out = tmp_path_factory.mktemp("docs") / "html"
     proc = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-E", "-b", "html"]
         + [str(DOCS), str(out)],
@@ -73,6 +74,12 @@ def test_sphinx_builds_with_warnings_as_errors(tmp_path):
         text=True,
         timeout=300,
     )
+    return proc, out
+
+
+def test_sphinx_builds_with_warnings_as_errors(built):
+    """sphinx-build -W: no RST error in any docstring; the pages hold what they promise."""
+    proc, out = built
     assert proc.returncode == 0, proc.stderr[-3000:]
     top = (out / "toplevel.html").read_text(encoding="utf-8")
     body = top[top.index("<tbody>") : top.index("</tbody>")]
@@ -94,3 +101,46 @@ def test_sphinx_builds_with_warnings_as_errors(tmp_path):
     assert parser_mod._parser().format_usage().split()[1] in cli
     scenario = (out / "scenario.html").read_text(encoding="utf-8")
     assert "ee_path" in scenario and "[controller]" in scenario
+
+
+def test_docs_load_no_remote_script_and_carry_mathjax(built):
+    """Every page's scripts, styles and links to code are local: MathJax is in _static."""
+    proc, out = built
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    remote = re.compile(r"""<(?:script|link|img)\b[^>]*(?:src|href)=["'](?:https?:)?//""", re.I)
+    pages = sorted(out.rglob("*.html"))
+    assert len(pages) >= 10
+    offenders = {p.name: remote.findall(p.read_text(encoding="utf-8")) for p in pages}
+    assert not {k: v for k, v in offenders.items() if v}
+    laws = (out / "laws.html").read_text(encoding="utf-8")
+    srcs = re.findall(r"""<script[^>]*src=["']([^"']*mathjax[^"']*)["']""", laws, re.I)
+    assert srcs and all((out / s.split("?")[0]).is_file() for s in srcs), srcs
+
+
+@pytest.mark.browser
+def test_formulas_render_with_the_network_off(built):
+    """In headless Chromium with every non-file request refused, MathJax typesets the laws."""
+    from browser import browser_page
+
+    proc, out = built
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    refused = []
+    with browser_page() as page:
+        page.context.set_offline(True)
+
+        def refuse(route):
+            if not route.request.url.startswith(("file:", "data:", "blob:")):
+                refused.append(route.request.url)
+                return route.abort()
+            return route.continue_()
+
+        page.route("**/*", refuse)
+        page.goto((out / "laws.html").as_uri())
+        page.wait_for_function(
+            "() => document.querySelectorAll('mjx-container').length >= 50", timeout=60_000
+        )
+        raw = page.evaluate(
+            "() => Array.from(document.querySelectorAll('.math')).filter("
+            "e => !e.querySelector('mjx-container')).length"
+        )
+    assert refused == [] and raw == 0  # every formula typeset, nothing fetched from outside

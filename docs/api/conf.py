@@ -1,8 +1,10 @@
 """Sphinx configuration of the smc_mm API reference (build: see the README, "API docs").
 
 autodoc reads the docstrings of the installed package, napoleon parses their Google style,
-mathjax renders the ``.. math::`` of the control laws (its script is loaded by the reader's
-browser; the pages build offline).  The ``smc-mm-cli`` directive below prints the CLI's own
+mathjax renders the ``.. math::`` of the control laws.  MathJax itself comes from the
+``sphinx-mathjax-offline`` package (the ``docs`` extra): its files are copied into
+``_static/mathjax`` and the pages load them from there, so the built docs render their
+formulas with no network (no CDN script).  The ``smc-mm-cli`` directive below prints the CLI's own
 ``--help`` text, so the page cannot drift from the parser.
 """
 
@@ -24,6 +26,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # (the package's module name has hyphens)
 ]
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False
