@@ -158,9 +158,9 @@ def test_summary_legend_clears_the_title_and_joints_get_distinct_colours():
     matplotlib.use("Agg")
     from matplotlib.colors import to_hex
 
-    from smc_mm.plotting.summary import _JOINT_COLORS
+    from smc_mm.plotting.style import SERIES_COLORS
 
-    assert len({to_hex(c) for c in _JOINT_COLORS}) == 12
+    assert len({to_hex(c) for c in SERIES_COLORS}) == 12
     from smc_mm.plotting import plot_summary
 
     names = [f"joint_{i}" for i in range(1, 13)]

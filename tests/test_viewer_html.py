@@ -256,3 +256,67 @@ def test_stl_dae_and_obj_meshes_of_example_robot_data_load_in_the_browser(tmp_pa
         )
         assert min(counts) > 100, counts
         assert page.js_errors == []
+
+
+_BASE_ON_SCREEN = """() => {
+    const robot = viewer.scene_tree.find(['meshcat', 'smc_mm', 'robot']).object;
+    const v = robot.children.find(c => c.name === 'base_link').getWorldPosition(
+        new MeshCat.THREE.Vector3());
+    viewer.camera.updateMatrixWorld();
+    const p = v.project(viewer.camera);
+    return [p.x, p.y];
+}"""
+
+
+@pytest.mark.browser
+def test_follow_the_base_keeps_the_robot_in_place_on_screen(replay_page):
+    """Ticked, the base stays at its screen spot while it drives; unticked, it moves across."""
+    page = replay_page
+    assert page.is_checked("#follow") is False  # there (the base moves), off by default
+    seek(page, 0.0)
+    still = [page.evaluate(_BASE_ON_SCREEN)]
+    seek(page, 1.6)
+    still.append(page.evaluate(_BASE_ON_SCREEN))
+    page.check("#follow")
+    next_frames(page, 3)
+    seek(page, 0.0)
+    next_frames(page, 3)
+    follow = [page.evaluate(_BASE_ON_SCREEN)]
+    seek(page, 1.6)
+    next_frames(page, 3)
+    follow.append(page.evaluate(_BASE_ON_SCREEN))
+    img = take_screenshot(page)
+    page.uncheck("#follow")
+    moved = np.hypot(*np.subtract(still[1], still[0]))  # normalised device units, [-1, 1]
+    kept = np.hypot(*np.subtract(follow[1], follow[0]))
+    assert moved > 0.02 and kept < 0.1 * moved, (moved, kept)
+    robot = hue_pixels(img, ORANGE)
+    edge = np.concatenate([img[:4].reshape(-1, 3), img[-4:].reshape(-1, 3)])
+    assert robot > 200 and hue_pixels(edge.reshape(1, -1, 3), ORANGE) == 0  # still in frame
+
+
+def test_follow_base_needs_an_html_replay(tmp_path, capsys):
+    """--follow-base without --html: one line naming the option, exit 1, nothing served."""
+    from smc_mm.cli import main
+
+    path = tmp_path / "r.npz"
+    synthetic_result(duration=0.2).save(path)
+    assert main(["replay", str(path), "--follow-base", "--no-wait"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--follow-base" in err[0] and "--html" in err[0], err
+
+
+def test_follow_base_ticks_the_box_and_a_fixed_base_has_none(tmp_path):
+    """--follow-base writes the checkbox ticked; a base that never moves gets no checkbox."""
+    from smc_mm.cli import main
+    from smc_mm.viewer import write_html_replay
+
+    path = tmp_path / "r.npz"
+    synthetic_result(duration=0.2).save(path)
+    out = tmp_path / "f.html"
+    assert main(["replay", str(path), "--html", str(out), "--follow-base"]) == 0
+    assert 'id="follow" type="checkbox" checked' in out.read_text(encoding="utf-8")
+    still = synthetic_result(duration=0.2)
+    still.base_pose[:] = still.base_pose[0]
+    text = write_html_replay(still, tmp_path / "s.html").read_text(encoding="utf-8")
+    assert 'id="follow"' not in text

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..atomic import atomic_path
 from ..errors import ViewerError
+from ..viewer.follow import follow_script
 from .series import case_panels
 from .tables import case_tables
 
@@ -83,23 +84,6 @@ def _meshcat_script() -> str:
     return path.read_text(encoding="utf-8")
 
 
-def _base_node(result, robot) -> list[str] | None:
-    """Node names of the links on the root joint (the page follows the first drawn one)."""
-    from ..viewer.geometry import _node_name
-
-    base = getattr(result, "base_pose", None)
-    if base is None or len(base) == 0 or float(abs(base[:, :2] - base[0, :2]).max()) == 0:
-        return None
-    import pinocchio as pin
-
-    names = [
-        _node_name(f.name)
-        for f in robot.model.frames
-        if f.parentJoint == 1 and f.type == pin.FrameType.BODY
-    ]
-    return names or None
-
-
 def _scene(case: ReportCase) -> tuple[list[bytes], str | None]:
     from ..viewer.html import record_replay
 
@@ -107,7 +91,9 @@ def _scene(case: ReportCase) -> tuple[list[bytes], str | None]:
     commands = case.commands
     if commands is None:
         commands = record_replay(case.result, fps=REPORT_FPS, robot=robot).packed_commands()
-    return commands, _base_node(case.result, robot)
+    from ..viewer.follow import base_nodes
+
+    return commands, base_nodes(case.result, robot)
 
 
 def render_html_report(
@@ -116,6 +102,7 @@ def render_html_report(
     title: str,
     scenario_text: str = "",
     sweep: dict | None = None,
+    follow_base: bool = False,
 ) -> str:
     """The page as a string (see :func:`write_html_report`)."""
     table: list[str] = []
@@ -167,6 +154,8 @@ def render_html_report(
         meshcat=_meshcat_script(),
         plotly=_plotly_packed(),
         data=_packed(json.dumps(data, separators=(",", ":"), allow_nan=False)),
+        follow=follow_script(),
+        follow_checked=" checked" if follow_base else "",
         script=_asset("report.js"),
     )
 
@@ -178,6 +167,7 @@ def write_html_report(
     title: str,
     scenario_text: str = "",
     sweep: dict | None = None,
+    follow_base: bool = False,
 ) -> Path:
     """Write ``report.html``: replays, time series and tables of ``cases``, atomically.
 
@@ -187,6 +177,7 @@ def write_html_report(
         title: Page title.
         scenario_text: The scenario file, shown verbatim.
         sweep: The sweep section (:func:`smc_mm.report_html.sweep.sweep_section`), if any.
+        follow_base: Open with "follow the base" ticked (the camera moves with a moving base).
 
     Returns:
         The path written.
@@ -195,7 +186,9 @@ def write_html_report(
         ViewerError: meshcat or plotly is missing, or a URDF visual cannot be drawn.
         ResultFileError: a case's robot cannot be rebuilt.
     """
-    text = render_html_report(cases, title=title, scenario_text=scenario_text, sweep=sweep)
+    text = render_html_report(
+        cases, title=title, scenario_text=scenario_text, sweep=sweep, follow_base=follow_base
+    )
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")

@@ -38,7 +38,7 @@
   let plotDivs = [];
   let lastCursor = -1;
   let lastDraw = 0;
-  let followFrom = null;
+  const follower = window.smcFollower(viewer);
 
   function seekTo(t) {
     const a = viewer.animator;
@@ -110,7 +110,7 @@
     viewer.animator.pause();
     slider.max = c.duration;
     slider.step = 1 / c.fps;
-    followFrom = null;
+    follower.reset();
     drawPlots(c);
     report.case = i;
     select.value = String(i);
@@ -122,24 +122,7 @@
   report.loadCase = loadCase;
 
   function followBase() {
-    if (!follow.checked || !current.base_node) { followFrom = null; return; }
-    let robot = viewer.scene_tree;
-    for (const k of ["meshcat", "smc_mm", "robot"]) robot = robot && robot.children[k];
-    const name = robot && current.base_node.find((n) => robot.children[n]);
-    const node = name && robot.children[name];
-    const cam = viewer.camera;
-    if (!node || !cam.parent) return;
-    const p = cam.parent.worldToLocal(node.object.getWorldPosition(new THREE.Vector3()));
-    if (followFrom !== null) {
-      const d = p.clone().sub(followFrom);
-      if (d.lengthSq() > 0) {
-        cam.position.add(d);
-        viewer.controls.target.add(d);
-        viewer.controls.update();
-        viewer.set_dirty();
-      }
-    }
-    followFrom = p;
+    follower.step(follow.checked, current.base_node);
   }
 
   function tick() {

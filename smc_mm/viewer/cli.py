@@ -2,7 +2,7 @@
 
 Usage::
 
-    smc-mm replay RESULT [--speed S] [--loop] [--html FILE] [--fps N] [--port P] [--no-wait]
+    smc-mm replay RESULT [--speed S] [--loop] [--html FILE [--follow-base]] [--fps N] [--port P] [--no-wait]
 
 Without ``--html`` it starts a meshcat server on 127.0.0.1, prints its URL, waits for a
 browser to open it (unless ``--no-wait``) and plays the result; with ``--html FILE`` it writes a
@@ -48,6 +48,11 @@ def add_replay_parser(subparsers) -> argparse.ArgumentParser:
         help="write a standalone HTML replay to FILE instead of serving",
     )
     parser.add_argument(
+        "--follow-base",
+        action="store_true",
+        help="with --html: the camera moves with a moving base (a checkbox in the page)",
+    )
+    parser.add_argument(
         "--fps",
         type=float,
         default=30.0,
@@ -89,6 +94,14 @@ def run_replay(args: argparse.Namespace) -> int:
     require_meshcat()
     speed = check_positive("--speed", args.speed)
     fps = check_positive("--fps", args.fps)
+    follow = bool(getattr(args, "follow_base", False))
+    if follow and args.html is None:
+        from ..errors import ConfigError
+
+        raise ConfigError(
+            "--follow-base applies to an HTML replay; give --html FILE (a live replay's camera "
+            "is the browser's own)"
+        )
     if args.html is not None:
         refuse_output_onto_inputs(args.html, "--html", [("result file", args.result)], False)
     result = SimulationResult.load(args.result)
@@ -100,7 +113,9 @@ def run_replay(args: argparse.Namespace) -> int:
     if args.html is not None:
         from .html import write_html_replay
 
-        path = write_html_replay(result, args.html, fps=fps, robot=robot)
+        path = write_html_replay(
+            result, args.html, fps=fps, robot=robot, follow_base=follow
+        )
         size = path.stat().st_size
         print(f"wrote {path} ({size / 1e6:.2f} MB, {len(result.t)} samples at {fps:g} fps)")
         return 0

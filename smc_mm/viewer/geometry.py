@@ -31,6 +31,7 @@ __all__ = [
     "RobotVisuals",
     "VisualShape",
     "load_robot_visuals",
+    "node_name",
     "stl_with_normals",
     "urdf_visual_shapes",
 ]
@@ -158,7 +159,8 @@ def urdf_visual_shapes(urdf_path: str | Path) -> list[VisualShape]:
     return shapes
 
 
-def _node_name(name: str) -> str:
+def node_name(name: str) -> str:
+    """The meshcat node name of a URDF link (``/`` is meshcat's path separator)."""
     return name.replace("/", "_")
 
 
@@ -200,13 +202,13 @@ class RobotVisuals:
             r, g, b, a = shape.rgba
             color = (int(round(r * 255)) << 16) + (int(round(g * 255)) << 8) + int(round(b * 255))
             material = mg.MeshPhongMaterial(color=color, opacity=a, transparent=a < 1.0)
-            node = viewer[prefix][_node_name(shape.link)][f"visual_{i}"]
+            node = viewer[prefix][node_name(shape.link)][f"visual_{i}"]
             node.set_object(shape.geometry, material)
             node.set_transform(shape.offset)
 
     def node_path(self, link: str) -> str:
         """Viewer-relative path of a link node (``"<prefix>/<link>"``)."""
-        return f"{self.prefix}/{_node_name(link)}"
+        return f"{self.prefix}/{node_name(link)}"
 
     def placements(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """World pose (4 x 4 homogeneous) of every drawn link at configuration q (nq,)."""
@@ -220,12 +222,12 @@ class RobotVisuals:
     def display(self, q: np.ndarray) -> None:
         """Pose the drawn robot at configuration q (nq,) in the viewer."""
         for link, pose in self.placements(q).items():
-            self.viewer[self.prefix][_node_name(link)].set_transform(pose)
+            self.viewer[self.prefix][node_name(link)].set_transform(pose)
 
     def keyframe(self, frame, q: np.ndarray) -> None:
         """Record the robot's pose at q into an animation frame (``Animation.at_frame(...)``)."""
         for link, pose in self.placements(q).items():
-            frame[self.prefix][_node_name(link)].set_transform(pose)
+            frame[self.prefix][node_name(link)].set_transform(pose)
 
 
 def load_robot_visuals(viewer, robot, prefix: str = "robot") -> RobotVisuals:

@@ -9,12 +9,14 @@ the clip's time is simulated time, so it plays in real time at time scale 1.
 from __future__ import annotations
 
 import html as _html
+import json
 from pathlib import Path
 
 import numpy as np
 
 from ..atomic import atomic_path
 from .backend import require_meshcat
+from .follow import base_nodes, follow_script
 from .recorder import recording_visualizer
 from .scene import COLORS, ReplayScene, frame_indices
 
@@ -37,7 +39,31 @@ _STYLE = """
 #smc-mm-legend b { display: block; margin-bottom: 2px; }
 #smc-mm-legend span { display: inline-block; width: 22px; height: 3px; margin-right: 6px;
   vertical-align: middle; }
+#smc-mm-follow { position: absolute; left: 8px; top: 8px; padding: 4px 8px;
+  background: rgba(255, 255, 255, 0.82); border-radius: 4px; color: #222;
+  font: 13px "Liberation Sans", "DejaVu Sans", Arial, sans-serif; }
 """
+
+_FOLLOW = """<label id="smc-mm-follow"><input id="follow" type="checkbox"{checked}>
+follow the base</label>
+<script>
+{script}
+</script>
+<script>
+(function () {{
+  var box = document.getElementById("follow");
+  var names = {names};
+  var follower = null;
+  function tick() {{
+    if (window.viewer) {{
+      follower = follower || window.smcFollower(window.viewer);
+      follower.step(box.checked, names);
+    }}
+    requestAnimationFrame(tick);
+  }}
+  requestAnimationFrame(tick);
+}})();
+</script>"""
 
 
 def _hex(color: int) -> str:
@@ -97,20 +123,39 @@ def record_replay(result, fps: float = DEFAULT_FPS, robot=None, autoplay: bool =
         previous = int(k)
     scene.show(int(frames[0]))
     vis.set_animation(clip, play=autoplay, repetitions=1)
+    vis.window.base_nodes = base_nodes(result, scene.robot)
     return vis.window
 
 
 def render_html_replay(
-    result, fps: float = DEFAULT_FPS, robot=None, autoplay: bool = True, title: str | None = None
+    result,
+    fps: float = DEFAULT_FPS,
+    robot=None,
+    autoplay: bool = True,
+    title: str | None = None,
+    follow_base: bool = False,
 ) -> str:
     """The HTML replay of ``result`` as a string (see :func:`write_html_replay`)."""
     window = record_replay(result, fps=fps, robot=robot, autoplay=autoplay)
-    return replay_page(window, case_title(result) if title is None else title)
+    title = case_title(result) if title is None else title
+    return replay_page(window, title, follow_base=follow_base)
 
 
-def replay_page(window, title: str) -> str:
-    """The standalone replay page of a recorded scene (:func:`record_replay`)."""
-    return window.get_scene(title=title, overlay=_legend(title), style=_STYLE)
+def replay_page(window, title: str, follow_base: bool = False) -> str:
+    """The standalone replay page of a recorded scene (:func:`record_replay`).
+
+    A scene whose base moves gets a "follow the base" checkbox (ticked if ``follow_base``):
+    while ticked, the camera moves with the base (:mod:`smc_mm.viewer.follow`).
+    """
+    overlay = _legend(title)
+    names = getattr(window, "base_nodes", None)
+    if names:
+        overlay += _FOLLOW.format(
+            checked=" checked" if follow_base else "",
+            script=follow_script(),
+            names=json.dumps(names),
+        )
+    return window.get_scene(title=title, overlay=overlay, style=_STYLE)
 
 
 def write_html_replay(
@@ -120,6 +165,7 @@ def write_html_replay(
     robot=None,
     autoplay: bool = True,
     title: str | None = None,
+    follow_base: bool = False,
 ) -> Path:
     """Write one self-contained HTML replay of ``result``, atomically.
 
@@ -132,6 +178,8 @@ def write_html_replay(
         robot: Its :class:`smc_mm.robot.RobotModel` (default: ``result.rebuild_robot()``).
         autoplay: Start playing when the page opens.
         title: Legend and page title (default: :func:`case_title`).
+        follow_base: Open with "follow the base" ticked: the camera moves with a moving base
+            (the checkbox is there either way when the base moves).
 
     Returns:
         The path written.
@@ -141,7 +189,9 @@ def write_html_replay(
         ResultFileError: the robot cannot be rebuilt, or the result does not fit it.
         ViewerError: meshcat is missing, or a URDF visual cannot be drawn.
     """
-    text = render_html_replay(result, fps=fps, robot=robot, autoplay=autoplay, title=title)
+    text = render_html_replay(
+        result, fps=fps, robot=robot, autoplay=autoplay, title=title, follow_base=follow_base
+    )
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")

@@ -61,9 +61,12 @@ class SceneRecorder:
 
     Attributes:
         web_url: Always ``None``: nothing is served.
+        base_nodes: Node names of the robot's base links when the recorded base moves (set by
+            :func:`~smc_mm.viewer.html.record_replay`; see :mod:`smc_mm.viewer.follow`).
     """
 
     web_url = None
+    base_nodes: list[str] | None = None
 
     def __init__(self) -> None:
         meshcat = require_meshcat()
