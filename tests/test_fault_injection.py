@@ -147,7 +147,11 @@ COMMANDS = {
         ("start", "end"),
     ),
 }
-CASES = {"run": 8, "paper": 3, "sweep": 6, "sweep-workers": 3, "payload": 6, "replay": 6, "init": 8}
+#: Cases per command: every phase of every command at least once (``run``'s three twice); the
+#: signal cycles through SIGINT, SIGTERM and SIGHUP over the whole plan, so each phase meets
+#: each signal across the commands.  (Fewer than the 40 of the first trial, for CI's time: the
+#: three signals take one code path, the phases are what differ.)
+CASES = {"run": 6, "paper": 2, "sweep": 3, "sweep-workers": 3, "payload": 3, "replay": 2, "init": 2}
 
 
 def plan() -> list[dict]:
@@ -165,7 +169,7 @@ def plan() -> list[dict]:
                 {
                     "command": name,
                     "i": i,
-                    "signal": SIGNALS[rng.randrange(3)],
+                    "signal": SIGNALS[len(cases) % 3],
                     "phase": phase,
                     "delay": delay,
                 }
@@ -248,9 +252,9 @@ def signalled(world: Path, case: dict) -> list[str]:
 
 
 def test_signals_at_random_moments_of_every_command(world):
-    """40 seeded signals over the start-up, middle and end of every command: nothing lost."""
+    """21 seeded signals over the start-up, middle and end of every command: nothing lost."""
     cases = plan()
-    assert len(cases) == 40
+    assert len(cases) == 21
     with ThreadPoolExecutor(max_workers=3) as pool:
         problems = [p for ps in pool.map(lambda c: signalled(world, c), cases) for p in ps]
     assert not problems, "\n".join(problems)

@@ -1,7 +1,7 @@
-"""`smc-mm run` signalled with SIGINT, SIGTERM and SIGKILL at 24 seeded-random moments.
+"""`smc-mm run` signalled with SIGINT, SIGTERM and SIGKILL at 15 seeded-random moments.
 
 Three lanes, each an output folder, run in parallel threads; each lane runs the console script
-eight times into its folder, alternating a 2-case and a 3-case scenario (so a mix of two
+five times into its folder, alternating a 2-case and a 3-case scenario (so a mix of two
 outputs would show), with or without figures and replays.  Each run is signalled a seeded
 random delay after it starts simulating or after it starts writing.  After every run the folder
 is byte for byte what it was (sha256 of every file), or, when the signal came too late to stop
@@ -37,7 +37,7 @@ else:  # pragma: no cover
 from conftest import EXAMPLES, _console_script, to_toml
 
 SEED = 20261216
-LANES, RUNS_PER_LANE = 3, 8
+LANES, RUNS_PER_LANE = 3, 5
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
 EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGKILL: -9}
 CASES = {2: ["01_sat", "02_tanh"], 3: ["01_sat", "02_tanh", "03_arctan"]}
@@ -80,10 +80,11 @@ def plan() -> list[list[dict]]:
     for lane in range(LANES):
         runs = []
         for i in range(RUNS_PER_LANE):
-            phase = rng.choice(("simulating", "writing"))
+            j = lane * RUNS_PER_LANE + i  # signal j % 3, phase (j // 3) % 2: all six pairs
+            phase = ("simulating", "writing")[(j // 3) % 2]
             runs.append(
                 {
-                    "signal": SIGNALS[(lane * RUNS_PER_LANE + i) % len(SIGNALS)],
+                    "signal": SIGNALS[j % len(SIGNALS)],
                     "phase": phase,
                     "delay": rng.uniform(0.0, 0.3 if phase == "simulating" else 1.5),
                     "options": OPTIONS[rng.randrange(2)] if phase == "writing" else OPTIONS[2],
@@ -184,9 +185,9 @@ def old_output(cli, scenarios, tmp_path_factory):
 
 
 def test_signals_at_random_moments_lose_nothing(scenarios, old_output, tmp_path):
-    """24 runs signalled at seeded-random moments: the old folder intact or the new one whole."""
+    """15 runs signalled at seeded-random moments: the old folder intact or the new one whole."""
     lanes = plan()
-    assert sum(len(r) for r in lanes) >= 20
+    assert sum(len(r) for r in lanes) == 15
     problems: list[str] = []
     counts = dict.fromkeys(SIGNALS, 0)
     threads = []

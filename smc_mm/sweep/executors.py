@@ -67,6 +67,8 @@ class LocalWorkers:
         from concurrent.futures import ProcessPoolExecutor, as_completed
         from concurrent.futures.process import BrokenProcessPool
 
+        from ..signals import signals_deferred
+
         pool = ProcessPoolExecutor(
             self.n,
             mp_context=mp.get_context("spawn"),
@@ -74,7 +76,11 @@ class LocalWorkers:
             initargs=(os.getpid(),),
         )
         try:
-            futures = [pool.submit(run_chunk, payload, c) for c in chunks]
+            # submit() spawns the workers, writing each one's start-up data into its pipe: a
+            # signal that unwound this process mid-write left a child reading a cut pipe, and
+            # its EOFError traceback reached the caller's stderr after the one line.
+            with signals_deferred():
+                futures = [pool.submit(run_chunk, payload, c) for c in chunks]
             for f in as_completed(futures):
                 done(*f.result())
         except BrokenProcessPool:
