@@ -85,17 +85,21 @@ def kill_and_scan(scenario: Path, out: Path, executor: list[str], moment) -> tup
 
 
 def _workers_running(rng, n_workers: int):
-    """Kill once ``n_workers`` marked workers run and a chunk is written, after U(0, 0.6) s."""
+    """Kill once ``n_workers`` marked workers run and k of the 20 chunks are written, k ~ U{1..8}.
+
+    Counting chunks, not seconds, keeps the kill inside the run on a machine of any speed.
+    """
+    k = rng.randint(1, 8)
 
     def moment(tag, chunks, proc):
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and proc.poll() is None:
             workers = [c for c in marked(tag).values() if "spawn_main" in c]
-            if len(workers) >= n_workers and chunks.is_dir() and any(chunks.glob("chunk_*")):
-                break
-            time.sleep(0.01)
+            if len(workers) >= n_workers and chunks.is_dir():
+                if len(list(chunks.glob("chunk_*"))) >= k:
+                    break
+            time.sleep(0.002)
         assert proc.poll() is None, "the sweep ended before the kill"
-        time.sleep(rng.uniform(0.0, 0.6))
 
     return moment
 
