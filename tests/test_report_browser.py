@@ -179,12 +179,21 @@ def test_robot_is_framed_whole(page, case):
 
 
 def test_pr2_meshes_are_not_black(page):
-    """PR2's arm meshes (STL files with zero normals) are lit: few robot pixels are black."""
+    """PR2's meshes (STL files with zero normals) are lit and coloured: few robot pixels are
+    black, the shading varies over the surfaces (not flat), and the URDF's blue, green and red
+    materials each cover part of the robot."""
+    from browser import hue_pixels
+
     _select(page, 1)
     img = _robot_only(page)
     robot = img[_robot_mask(img)].astype(int)
     black = robot.max(axis=1) < 45
     assert len(robot) > 2000 and black.mean() < 0.08
+    luma = robot @ np.array([0.299, 0.587, 0.114])
+    assert luma.std() > 15  # lit from one side: not one flat tone
+    hues = {name: hue_pixels(robot[None], rgb) for name, rgb in
+            (("blue", (0, 0, 204)), ("green", (0, 204, 0)), ("red", (204, 0, 0)))}  # fmt: skip
+    assert sum(n > 100 for n in hues.values()) >= 2, hues
 
 
 def test_follow_the_base_moves_the_camera_with_it(page):

@@ -224,3 +224,45 @@ def test_example_robot_data_robot_is_drawn_and_posed():
     assert set(visuals.links) == {"base_link", "link1", "link2"}
     q = np.array([0.4, -0.9])
     np.testing.assert_allclose(visuals.placements(q)["link2"][:3, 3], robot.frame_position(q))
+
+
+def test_mesh_files_with_own_materials_carry_their_images_inline(tmp_path):
+    """OBJ + MTL: the map_Kd image as a data URI of its bytes; no mtllib or no effect: None."""
+    import base64
+
+    from smc_mm.viewer.mesh_files import mesh_file_object
+
+    png = b"\x89PNG\r\n\x1a\n" + bytes(range(40))
+    (tmp_path / "skin.png").write_bytes(png)
+    (tmp_path / "m.mtl").write_text(
+        "newmtl a\nKd 1 1 1\nmap_Kd -s 1 1 1 skin.png\nmap_Ks gone.png\n"
+    )
+    (tmp_path / "a.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    lowered = mesh_file_object(tmp_path / "a.obj").lower()["object"]
+    assert lowered["type"] == "_meshfile_object" and lowered["format"] == "obj"
+    assert set(lowered["resources"]) == {"skin.png"}  # the missing image is left out
+    uri = lowered["resources"]["skin.png"]
+    assert uri.startswith("data:image/png;base64,") and base64.b64decode(uri[22:]) == png
+    assert "map_Kd" in lowered["mtl_library"]
+    (tmp_path / "b.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert mesh_file_object(tmp_path / "b.obj") is None
+    (tmp_path / "c.dae").write_text("<COLLADA><library_geometries/></COLLADA>")
+    assert mesh_file_object(tmp_path / "c.dae") is None
+
+
+def test_a_fully_transparent_collada_material_is_made_opaque():
+    """transparency 0 under A_ONE (opacity 0, an exporter's 'opaque') loses its transparency;
+    a half-transparent material and an RGB_ZERO one at opacity 1 are kept as written."""
+    from smc_mm.viewer.mesh_files import opaque_dae
+
+    def effect(mode, color, amount):
+        return (
+            f'<effect id="e"><transparent opaque="{mode}"><color>{color}</color></transparent>'
+            f"<transparency><float>{amount}</float></transparency></effect>"
+        )
+
+    gone = effect("A_ONE", "1 1 1 1", 0)
+    assert "<transparency>" not in opaque_dae(gone) and "<transparent" in opaque_dae(gone)
+    for kept in (effect("A_ONE", "1 1 1 1", 0.5), effect("RGB_ZERO", "0 0 0 1", 1.0)):
+        assert opaque_dae(kept) == kept
+    assert "<transparency>" not in opaque_dae(effect("RGB_ZERO", "1 1 1 1", 1.0))

@@ -320,3 +320,114 @@ def test_follow_base_ticks_the_box_and_a_fixed_base_has_none(tmp_path):
     still.base_pose[:] = still.base_pose[0]
     text = write_html_replay(still, tmp_path / "s.html").read_text(encoding="utf-8")
     assert 'id="follow"' not in text
+
+
+TEXTURED_URDF = """<?xml version="1.0"?>
+<robot name="textured">
+  <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
+  <link name="tex_obj"><visual><geometry><mesh filename="{obj}"/></geometry>
+    <material name="grey"/></visual></link>
+  <link name="tex_dae"><visual><geometry><mesh filename="{tex_dae}" scale="6 6 6"/></geometry>
+    <material name="grey"/></visual></link>
+  <link name="colour_dae"><visual><geometry><mesh filename="{colour_dae}" scale="6 6 6"/>
+    </geometry><material name="grey"/></visual></link>
+  <joint name="a" type="fixed"><parent link="tex_obj"/><child link="tex_dae"/>
+    <origin xyz="0 0.9 0"/></joint>
+  <joint name="b" type="fixed"><parent link="tex_obj"/><child link="colour_dae"/>
+    <origin xyz="0 -0.9 0"/></joint>
+</robot>
+"""
+MAGENTA, CYAN, AMBER = (230, 40, 200), (40, 200, 230), (230, 128, 26)
+
+
+def _cube_obj(half: float = 0.3) -> str:
+    """A cube, each face the whole texture square, counter-clockwise seen from outside."""
+    out = ["mtllib cube.mtl", "usemtl skin", "vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1"]
+    faces = []
+    for k, n in enumerate(np.vstack([np.eye(3), -np.eye(3)]), start=1):
+        u = np.roll(n, 1)
+        w = np.cross(n, u)  # u x w = n: the corners below turn counter-clockwise about n
+        for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            p = half * (n + a * u + b * w)
+            out.append(f"v {p[0]:g} {p[1]:g} {p[2]:g}")
+        out.append(f"vn {n[0]:g} {n[1]:g} {n[2]:g}")
+        i = [4 * (k - 1) + j + 1 for j in range(4)]
+        faces.append(f"f {i[0]}/1/{k} {i[1]}/2/{k} {i[2]}/3/{k}")
+        faces.append(f"f {i[0]}/1/{k} {i[2]}/3/{k} {i[3]}/4/{k}")
+    return "\n".join(out + faces) + "\n"
+
+
+def _png(path, rgb) -> None:
+    from PIL import Image
+
+    Image.new("RGB", (8, 8), rgb).save(path)
+
+
+@pytest.mark.browser
+def test_dae_and_obj_render_their_own_textures_and_colours(tmp_path):
+    """A textured OBJ (MTL map_Kd), a textured Collada file and one with a diffuse colour show
+    their image's and their file's colours, not the URDF's grey; every image inline."""
+    from test_viewer_geometry import example_robot_data_share
+
+    from smc_mm.robot import RobotModel
+    from smc_mm.viewer import load_robot_visuals
+    from smc_mm.viewer.recorder import recording_visualizer
+
+    share = example_robot_data_share()
+    xtion = share / "robots/tiago_description/meshes/sensors/xtion_pro_live/xtion_pro_live.dae"
+    dae = xtion.read_text(encoding="utf-8")
+    (tmp_path / "tex.dae").write_text(dae.replace("xtion_pro_live.png", "skin.png"))
+    _png(tmp_path / "skin.png", MAGENTA)
+    diffuse = '<texture texture="texture0" texcoord="UVSET0"/>'
+    assert diffuse in dae
+    amber = dae.replace(diffuse, "<color>0.9 0.5 0.1 1</color>")
+    (tmp_path / "amber.dae").write_text(amber.replace("xtion_pro_live.png", "none.png"))
+    (tmp_path / "cube.obj").write_text(_cube_obj())
+    (tmp_path / "cube.mtl").write_text("newmtl skin\nKd 1 1 1\nmap_Kd sky.png\n")
+    _png(tmp_path / "sky.png", CYAN)
+    urdf = tmp_path / "textured.urdf"
+    urdf.write_text(
+        TEXTURED_URDF.format(
+            obj=tmp_path / "cube.obj",
+            tex_dae=tmp_path / "tex.dae",
+            colour_dae=tmp_path / "amber.dae",
+        )
+    )
+    vis = recording_visualizer()
+    load_robot_visuals(vis, RobotModel(urdf, base="fixed", ee_frame="colour_dae"))
+    page_file = tmp_path / "textured.html"
+    page_file.write_text(vis.static_html())
+    for image in ("skin.png", "sky.png"):
+        (tmp_path / image).unlink()  # the page must carry them itself
+    with browser_page() as page:
+        page.context.set_offline(True)
+        page.goto(page_file.as_uri())
+        page.wait_for_function("() => window.smcMmCommands > 0")
+        maps = """() => ['tex_obj', 'tex_dae'].map(n => {
+            const o = viewer.scene_tree.find(['meshcat', 'robot', n, 'visual_0', '<object>'])
+                .object;
+            const m = [].concat(o.material).find(m => m.map);
+            return !!(m && m.map.image && m.map.image.complete && m.map.image.width > 0);
+        })"""
+        page.wait_for_function(f"() => ({maps})().every(x => x)", timeout=30_000)
+        page.evaluate(
+            """() => { viewer.hide_background();
+                for (const p of [['Grid'], ['Axes']]) {
+                    viewer.scene_tree.find(p).object.visible = false; }
+                viewer.camera.position.set(3, 2, 0); viewer.controls.target.set(0, 0, 0);
+                viewer.controls.update(); viewer.set_dirty(); }"""
+        )
+        next_frames(page, 4)
+        img = take_screenshot(page)
+        assert page.js_errors == []
+    import os
+
+    if os.environ.get("SMC_DEBUG_PNG"):
+        from PIL import Image
+
+        Image.fromarray(img).save(os.environ["SMC_DEBUG_PNG"])
+    for rgb in (MAGENTA, CYAN, AMBER):
+        assert hue_pixels(img, rgb) > 300, rgb
+    px = img.reshape(-1, 3).astype(int)
+    grey = (px.max(axis=1) - px.min(axis=1) < 12) & (px.mean(axis=1) > 40) & (px.mean(axis=1) < 215)
+    assert grey.sum() < 0.05 * hue_pixels(img, CYAN)  # nothing left in the URDF's grey

@@ -2,7 +2,8 @@
 
 Usage::
 
-    smc-mm replay RESULT [--speed S] [--loop] [--html FILE [--follow-base]] [--fps N] [--port P] [--no-wait]
+    smc-mm replay RESULT [--speed S] [--loop] [--html FILE [--follow-base]] [--fps N]
+                  [--port P] [--no-wait]
 
 Without ``--html`` it starts a meshcat server on 127.0.0.1, prints its URL, waits for a
 browser to open it (unless ``--no-wait``) and plays the result; with ``--html FILE`` it writes a
@@ -113,9 +114,7 @@ def run_replay(args: argparse.Namespace) -> int:
     if args.html is not None:
         from .html import write_html_replay
 
-        path = write_html_replay(
-            result, args.html, fps=fps, robot=robot, follow_base=follow
-        )
+        path = write_html_replay(result, args.html, fps=fps, robot=robot, follow_base=follow)
         size = path.stat().st_size
         print(f"wrote {path} ({size / 1e6:.2f} MB, {len(result.t)} samples at {fps:g} fps)")
         return 0

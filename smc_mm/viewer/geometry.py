@@ -11,7 +11,9 @@ with :math:`T_{origin}` the ``<origin>`` of the visual, :math:`T_{shape}` a rota
 :math:`R_x(\pi/2)` for cylinders (URDF cylinders lie along z, three.js cylinders along y) and
 :math:`s` the ``scale`` of a mesh.  Primitives (box, cylinder, sphere) and meshes (``.stl``,
 ``.dae``, ``.obj``; other formats through trimesh) are supported; ``package://`` URIs are resolved
-by :mod:`smc_mm.viewer.packages`.
+by :mod:`smc_mm.viewer.packages`.  Primitives and STL meshes take the URDF visual's colour; a
+Collada or OBJ file with materials of its own is drawn with them and its textures, inline
+(:mod:`smc_mm.viewer.mesh_files`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import pinocchio as pin
 
 from ..errors import ViewerError
 from .backend import require_meshcat
+from .mesh_files import mesh_file_object
 from .packages import resolve_resource
 
 __all__ = [
@@ -94,6 +97,10 @@ def _mesh_geometry(path: Path):
         if ext == ".stl":
             # (meshcat 0.3.2's StlMeshGeometry(contents) constructor is broken: use from_stream)
             return mg.StlMeshGeometry.from_stream(io.BytesIO(stl_with_normals(path.read_bytes())))
+        if ext in (".dae", ".obj"):  # the file's own materials and textures, when it has them
+            own = mesh_file_object(path)
+            if own is not None:
+                return own
         if ext == ".dae":
             return mg.DaeMeshGeometry.from_file(str(path))
         if ext == ".obj":
@@ -203,7 +210,10 @@ class RobotVisuals:
             color = (int(round(r * 255)) << 16) + (int(round(g * 255)) << 8) + int(round(b * 255))
             material = mg.MeshPhongMaterial(color=color, opacity=a, transparent=a < 1.0)
             node = viewer[prefix][node_name(shape.link)][f"visual_{i}"]
-            node.set_object(shape.geometry, material)
+            if isinstance(shape.geometry, mg.Object):  # a mesh file with its own materials
+                node.set_object(shape.geometry)
+            else:
+                node.set_object(shape.geometry, material)
             node.set_transform(shape.offset)
 
     def node_path(self, link: str) -> str:
