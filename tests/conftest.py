@@ -33,6 +33,35 @@ def _console_script() -> str:
     return found
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _engine_kernels_compiled():
+    """Compile the engine's kernels (or load them from numba's cache) once, in this process.
+
+    On a cold cache (a fresh clone, as on CI) they take tens of seconds to compile on a loaded
+    machine; compiled here first, a test that runs ``smc-mm`` in a subprocess under a timeout
+    finds them cached instead of spending that timeout compiling.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from smc_mm.engine.compiled_dynamics import lane_dynamics, passive_plant_lanes
+    from smc_mm.runner import make_controller, prepare
+    from smc_mm.scenario import load_scenario
+    from smc_mm.simulator import simulate
+
+    scenario = load_scenario(paper_scenario_path())
+    sim = dataclasses.replace(scenario.simulation, duration=0.01)
+    p = prepare(dataclasses.replace(scenario, simulation=sim))
+    ctrl = make_controller(scenario.case_list()[0].controller, p.nominal)
+    simulate(p.plant, ctrl, p.reference, p.actuators, sim, p.q0, p.v0)
+    lanes = lane_dynamics(["plant"], {"plant": p.plant}, implicit_h=sim.dt)
+    P = lanes.P.copy()
+    P[:, -2:] = (0.05, 1.0)  # v_s and the passive flag: the kernel of robots with damping
+    Q, V = p.q0.reshape(1, -1).copy(), p.v0.reshape(1, -1).copy()
+    passive_plant_lanes(lanes.ji, lanes.G, P, sim.dt, Q, V, np.zeros_like(V), np.empty_like(V))
+
+
 @pytest.fixture(scope="session")
 def cli():
     """Run ``smc-mm ARGS...`` as a subprocess; returns the CompletedProcess (text mode)."""

@@ -27,7 +27,7 @@ from .._jit import njit
 from ..robot.passive import accumulate_passive, implicit_passive
 from .rigid_body import WORK_WIDTH, aba_lane, crba_lane, extract, lane_row, rnea_lane, unsupported
 
-__all__ = ["LaneDynamics", "lane_dynamics", "nominal_lanes", "plant_lanes"]
+__all__ = ["LaneDynamics", "lane_dynamics", "nominal_lanes", "passive_plant_lanes", "plant_lanes"]
 
 
 @njit
@@ -54,7 +54,19 @@ def nominal_lanes(ji, G, P, Q, V, A, out):
 
 @njit
 def plant_lanes(ji, G, P, h, Q, V, T, out):
-    """Out[n] = the plant's acceleration under applied forces T[n], every lane (module docs)."""
+    """Out[n] = ABA(Q[n], V[n], T[n]) for every lane n: lanes without passive dynamics."""
+    work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
+    for n in range(Q.shape[0]):
+        aba_lane(ji, G, P[n], Q[n], V[n], T[n], out[n], work)
+
+
+@njit
+def passive_plant_lanes(ji, G, P, h, Q, V, T, out):
+    """Out[n] = the plant's acceleration under applied forces T[n], every lane (module docs).
+
+    A kernel of its own (with CRBA and the implicit solve) so that a run whose lanes have no
+    passive dynamics never compiles it.
+    """
     work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
     base, nv = _offsets(ji, P)
     f = np.empty((1, nv))
@@ -101,6 +113,8 @@ class LaneDynamics:
     Attributes:
         rows: ``slice(None)``: the object covers every lane.
         passive: ``None`` (the passive terms are inside the kernels).
+        plant_kernel: :func:`plant_lanes`, or :func:`passive_plant_lanes` when a lane has
+            passive dynamics.
     """
 
     rows = slice(None)
@@ -109,6 +123,9 @@ class LaneDynamics:
     def __init__(self, ji, G, P, implicit_h: float = 0.0) -> None:
         self.ji, self.G, self.P = ji, G, np.ascontiguousarray(P)
         self.implicit_h = float(implicit_h)
+        base = self.P.shape[1] - 1  # the passive flag, last column
+        passive = bool(np.any(self.P[:, base] != 0.0))
+        self.plant_kernel = passive_plant_lanes if passive else plant_lanes
 
     def rnea(self, Q, V, A, out) -> None:
         """Out = RNEA(Q, V, A) - tau_p(V), every lane."""
@@ -116,7 +133,7 @@ class LaneDynamics:
 
     def aba(self, Q, V, T, out) -> None:
         """Out = the plant's acceleration ABA(Q, V, T + tau_p(V)) (implicit passive), every lane."""
-        plant_lanes(self.ji, self.G, self.P, self.implicit_h, Q, V, T, out)
+        self.plant_kernel(self.ji, self.G, self.P, self.implicit_h, Q, V, T, out)
 
 
 def lane_dynamics(keys: list, models: dict, implicit_h: float = 0.0) -> LaneDynamics | None:

@@ -29,7 +29,7 @@ import numpy as np
 
 from .._jit import compiled
 from . import kernels as kn
-from .compiled_dynamics import LaneDynamics
+from .compiled_dynamics import LaneDynamics, nominal_lanes
 from .dynamics import DynamicsGroup, groups
 from .layout import layout
 from .steps import run_steps
@@ -296,8 +296,8 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
         n_, p_ = nom[0], plant[0]
         k, bad = compiled(run_steps)(
             k, n - 1, compiled(g.law.step), W, g.P, g.X, Xh, g.gids, cfg[0], cols, Qm, lay,
-            n_.ji, n_.G, n_.P, p_.ji, p_.G, p_.P, p_.implicit_h, Q, V, cfg, lim, IN, inp, R,
-            out.TAU, out.S, out.Q, out.V,
+            compiled(nominal_lanes), n_.ji, n_.G, n_.P, compiled(p_.plant_kernel), p_.ji, p_.G,
+            p_.P, p_.implicit_h, Q, V, cfg, lim, IN, inp, R, out.TAU, out.S, out.Q, out.V,
         )  # fmt: skip
         return k, bad, bad == 0
     import pinocchio as pin

@@ -8,18 +8,19 @@ plant's ABA and :func:`~.kernels.advance_measure` (5).  So a lane's bits are tho
 per-step path, alone or in any batch; only the Python work between the calls is gone (the
 dispatch of five compiled calls a step, about 0.1 us per argument each).
 
-The law's kernel comes in as a first-class function of the fixed signature :func:`law_type`
-(``step(e, ed, zdd, P, X, h, cols, u, s)``, :mod:`smc_mm.laws.base`), so this function is
-compiled once, cached on disk, and serves every law.
+The law's kernel and the two dynamics kernels come in as first-class functions of fixed
+signatures (:func:`law_type`: ``step(e, ed, zdd, P, X, h, cols, u, s)``, :mod:`smc_mm.laws.base`;
+:func:`nominal_type`, :func:`plant_type`), so this function is compiled once, cached on disk,
+and serves every law and model; it calls them, compiled and cached on their own, rather than
+compiling their code again inside itself (a cold start compiles each kernel once).
 """
 
 from __future__ import annotations
 
 from .._jit import njit
-from .compiled_dynamics import nominal_lanes, plant_lanes
 from .kernels import ACC, APP, ED, TAU, VM, ZDD, A, E, S, U, advance_measure, clip, tangent
 
-__all__ = ["law_type", "run_steps"]
+__all__ = ["law_type", "nominal_type", "plant_type", "run_steps"]
 
 
 def law_type():
@@ -31,6 +32,22 @@ def law_type():
     return types.FunctionType(types.void(f2, f2, f2, f3, f3, types.float64, i1, f2, f2))
 
 
+def nominal_type():
+    """Numba's type of :func:`~.compiled_dynamics.nominal_lanes` (ji, G, P, Q, V, A, out)."""
+    from numba import types
+
+    f2, i2 = types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C")
+    return types.FunctionType(types.void(i2, f2, f2, f2, f2, f2, f2))
+
+
+def plant_type():
+    """Numba's type of :func:`~.compiled_dynamics.plant_lanes` (ji, G, P, h, Q, V, T, out)."""
+    from numba import types
+
+    f2, i2 = types.Array(types.float64, 2, "C"), types.Array(types.int64, 2, "C")
+    return types.FunctionType(types.void(i2, f2, f2, types.float64, f2, f2, f2, f2))
+
+
 def _signature():
     from numba import types
 
@@ -39,15 +56,15 @@ def _signature():
     i8, f8 = types.int64, types.float64
     args = (
         i8, i8, law_type(), f3, f3, f3, f4, i1, f8, i1, f2, i2,  # k .. lay
-        i2, f2, f2, i2, f2, f2, f8,  # nominal ji, G, P; plant ji, G, P, implicit h
+        nominal_type(), i2, f2, f2, plant_type(), i2, f2, f2, f8,  # nominal, plant kernels
         f2, f2, f1, f2, f3, i2, f3, f3, f3, f3, f3,  # Q, V, cfg, lim, IN, inp, R, Th, Sh, Qh, Vh
     )  # fmt: skip
     return types.UniTuple(i8, 2)(*args)
 
 
 @njit(signature=_signature)
-def run_steps(k, last, step, W, P, X, Xh, gids, h, cols, Qm, lay, nji, nG, nP, pji, pG, pP,
-              ih, Q, V, cfg, lim, IN, inp, R, Th, Sh, Qh, Vh):  # fmt: skip
+def run_steps(k, last, step, W, P, X, Xh, gids, h, cols, Qm, lay, nominal, nji, nG, nP, plant,
+              pji, pG, pP, ih, Q, V, cfg, lim, IN, inp, R, Th, Sh, Qh, Vh):  # fmt: skip
     """Control steps from sample k (measured already) to the last sample or a runaway.
 
     Returns (k, bad): the sample reached and the runaway count there (0 at the last sample).
@@ -60,11 +77,11 @@ def run_steps(k, last, step, W, P, X, Xh, gids, h, cols, Qm, lay, nji, nG, nP, p
                 Xh[gids[j], k] = X[j]
         step(W[E], W[ED], W[ZDD], P, X, h, cols, W[U], W[S])
         tangent(Qm, W, lay)
-        nominal_lanes(nji, nG, nP, Qm, W[VM], W[A], W[TAU])
+        nominal(nji, nG, nP, Qm, W[VM], W[A], W[TAU])
         clip(k, W[TAU], V, W, lim, IN, inp, Th, Sh)
         if k == last:
             return k, 0
-        plant_lanes(pji, pG, pP, ih, Q, V, W[APP], W[ACC])
+        plant(pji, pG, pP, ih, Q, V, W[APP], W[ACC])
         bad = advance_measure(k, Q, V, W[ACC], cfg, lay, lim, inp, Qh, Vh, Qm, W, IN, R)
         k += 1
         if bad:
