@@ -52,20 +52,21 @@ methodologies for adaptive sliding mode control", Int. J. Control 83(9), 2010, p
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
 from ..errors import ConfigError
-from .base import Law
-from .gains import check_gain, per_coordinate
-from .switching import phi, switching_code
+from .base import Law, clear_outputs
+from .gains import BOUNDARY, LAMBDA, LawGains
+from .switching import phi
 
 __all__ = ["AdaptiveSmc", "AdaptiveSmcGains"]
 
 
 @dataclass(frozen=True)
-class AdaptiveSmcGains:
+class AdaptiveSmcGains(LawGains):
     """Gains of adaptive-gain SMC (a number for every coordinate, or one per coordinate).
 
     Attributes:
@@ -90,22 +91,28 @@ class AdaptiveSmcGains:
     boundary: float | tuple[float, ...] = 0.01
     switching: str = "arctan"
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
-        object.__setattr__(self, "gamma", check_gain("gamma", self.gamma, allow_zero=False))
-        object.__setattr__(self, "eps", check_gain("eps", self.eps, allow_zero=True))
-        object.__setattr__(self, "leak", check_gain("leak", self.leak, allow_zero=True))
-        for name in ("k0", "k_min"):
-            object.__setattr__(self, name, check_gain(name, getattr(self, name), allow_zero=True))
-        object.__setattr__(self, "k_max", check_gain("k_max", self.k_max, allow_zero=False))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        switching_code(self.switching)
-        try:
-            lo, k0, hi = np.broadcast_arrays(self.k_min, self.k0, self.k_max)
-        except ValueError:
-            return  # lengths differ: Law.params refuses them against the robot's nv
+    LIMITS: ClassVar = {
+        "lam": LAMBDA,
+        "gamma": ("gamma", False),
+        "eps": ("eps", True),
+        "leak": ("leak", True),
+        "k0": ("k0", True),
+        "k_min": ("k_min", True),
+        "k_max": ("k_max", False),
+        "boundary": BOUNDARY,
+    }
+
+    def check(self, lo=None, k0=None, hi=None) -> None:
+        """Refuse ``k0`` outside ``[k_min, k_max]`` (the gains, or these per-coordinate arrays).
+
+        Raises:
+            ConfigError: ``k_min > k0`` or ``k0 > k_max`` on some coordinate.
+        """
+        if lo is None:
+            try:
+                lo, k0, hi = np.broadcast_arrays(self.k_min, self.k0, self.k_max)
+            except ValueError:
+                return  # lengths differ: Law.params refuses them against the robot's nv
         if np.any(lo > k0) or np.any(k0 > hi):
             raise ConfigError(
                 f"adaptive gains need k_min <= k0 <= k_max, got k_min={self.k_min!r}, "
@@ -116,9 +123,7 @@ class AdaptiveSmcGains:
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):
     for n in range(e.shape[0]):
-        for c in range(e.shape[1]):
-            u[n, c] = 0.0
-            s[n, c] = np.nan
+        clear_outputs(u, s, n)
         for c in cols:
             lam = P[n, 0, c]
             si = ed[n, c] + lam * e[n, c]
@@ -162,27 +167,10 @@ class AdaptiveSmc(Law):
         Raises:
             ConfigError: a gain of the wrong length, or k0 outside [k_min, k_max].
         """
-        k0 = per_coordinate(gains.k0, nv, "k0", positive=True, allow_zero=True)
-        lo = per_coordinate(gains.k_min, nv, "k_min", positive=True, allow_zero=True)
-        hi = per_coordinate(gains.k_max, nv, "k_max", positive=True)
-        if np.any(lo > k0) or np.any(k0 > hi):
-            raise ConfigError(
-                f"adaptive gains need k_min <= k0 <= k_max, got k_min={gains.k_min!r}, "
-                f"k0={gains.k0!r}, k_max={gains.k_max!r}"
-            )
-        return np.stack(
-            [
-                per_coordinate(gains.lam, nv, "lambda", positive=True),
-                per_coordinate(gains.gamma, nv, "gamma", positive=True),
-                per_coordinate(gains.eps, nv, "eps", positive=True, allow_zero=True),
-                per_coordinate(gains.leak, nv, "leak", positive=True, allow_zero=True),
-                k0,
-                lo,
-                hi,
-                1.0 / per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True),
-                np.full(nv, switching_code(gains.switching)),
-            ]
-        )
+        k0, lo, hi = gains.rows(nv, "k0", "k_min", "k_max")
+        gains.check(lo, k0, hi)
+        rows = gains.rows(nv, "lam", "gamma", "eps", "leak")
+        return np.stack([*rows, k0, lo, hi, *gains.switching_rows(nv)])
 
     @classmethod
     def initial_state(cls, P: np.ndarray, e0: np.ndarray, ed0: np.ndarray) -> np.ndarray:

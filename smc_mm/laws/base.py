@@ -46,6 +46,10 @@ and assigned with ``control = staticmethod(_control)`` (``W`` is the engine's wo
 :mod:`smc_mm.engine.kernels`).  It must be exactly ``step`` followed by ``tangent``; without it
 the engine calls the two in turn, with the same bits.
 
+Every kernel starts a lane by :func:`clear_outputs` (``u = 0``, ``s = NaN`` on every
+coordinate, then it writes ``cols``); a gains dataclass derives from
+:class:`smc_mm.laws.gains.LawGains`, which checks its gains from one table of limits.
+
 Adding a law: one file in :mod:`smc_mm.laws` with a frozen gains dataclass and a :class:`Law`
 subclass, plus its line in :data:`smc_mm.laws.LAWS`.
 """
@@ -53,12 +57,23 @@ subclass, plus its line in :data:`smc_mm.laws.LAWS`.
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
 
-__all__ = ["Law"]
+from .._jit import njit
+
+__all__ = ["Law", "clear_outputs"]
+
+
+@njit
+def clear_outputs(u, s, n):
+    """Lane ``n``'s outputs before a kernel writes its coordinates: ``u = 0``, ``s = NaN``."""
+    for i in range(u.shape[1]):
+        u[n, i] = 0.0
+        s[n, i] = math.nan
 
 
 class Law(abc.ABC):

@@ -12,8 +12,8 @@ state and no sliding variable (``s`` is NaN).  Units: :math:`K_p` [1/s^2], :math
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -21,14 +21,14 @@ from .._jit import njit
 from .._validate import check_number
 from ..engine.kernels import ED, ZDD, E, S, U, tangent
 from ..errors import ConfigError
-from .base import Law
-from .gains import check_gain, per_coordinate
+from .base import Law, clear_outputs
+from .gains import LawGains
 
 __all__ = ["ComputedTorque", "PDGains"]
 
 
 @dataclass(frozen=True)
-class PDGains:
+class PDGains(LawGains):
     """Proportional and derivative gains (a number, or one per coordinate).
 
     Attributes:
@@ -39,9 +39,7 @@ class PDGains:
     kp: float | tuple[float, ...] = 400.0
     kd: float | tuple[float, ...] = 40.0
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", check_gain("kp", self.kp, allow_zero=False))
-        object.__setattr__(self, "kd", check_gain("kd", self.kd, allow_zero=True))
+    LIMITS: ClassVar = {"kp": ("kp", False), "kd": ("kd", True)}
 
     @classmethod
     def critically_damped(cls, omega: float) -> PDGains:
@@ -55,11 +53,8 @@ class PDGains:
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has no state)
     """Kernel: u = zdd - kd ed - kp e on the coordinates ``cols``; s = NaN."""
-    N, nv = e.shape
-    for n in range(N):
-        for i in range(nv):
-            u[n, i] = 0.0
-            s[n, i] = math.nan
+    for n in range(e.shape[0]):
+        clear_outputs(u, s, n)
         for c in range(cols.shape[0]):
             i = cols[c]
             u[n, i] = zdd[n, i] - P[n, 1, i] * ed[n, i] - P[n, 0, i] * e[n, i]
@@ -83,10 +78,7 @@ class ComputedTorque(Law):
     @classmethod
     def params(cls, gains: PDGains, nv: int) -> np.ndarray:
         """Rows K_p, K_d, each (nv,)."""
-        P = np.empty((2, nv))
-        P[0] = per_coordinate(gains.kp, nv, "kp", positive=True)
-        P[1] = per_coordinate(gains.kd, nv, "kd", positive=True, allow_zero=True)
-        return P
+        return np.stack(gains.rows(nv, "kp", "kd"))
 
     step = staticmethod(_step)
     control = staticmethod(_control)

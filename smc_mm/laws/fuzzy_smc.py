@@ -59,14 +59,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
 from .._validate import check_str
-from .base import Law
-from .gains import check_gain, per_coordinate
-from .switching import phi, switching_code
+from .base import Law, clear_outputs
+from .gains import BOUNDARY, LAMBDA, SWITCHING_GAIN, LawGains
+from .switching import phi
 
 __all__ = ["MEMBERSHIPS", "FuzzySmc", "FuzzySmcGains"]
 
@@ -74,7 +75,7 @@ MEMBERSHIPS = ("triangular", "gaussian")
 
 
 @dataclass(frozen=True)
-class FuzzySmcGains:
+class FuzzySmcGains(LawGains):
     """Gains of adaptive fuzzy SMC (a number for every coordinate, or one per coordinate).
 
     Attributes:
@@ -101,16 +102,19 @@ class FuzzySmcGains:
     membership: str = "triangular"
     width: float | tuple[float, ...] = 0.6
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
-        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        switching_code(self.switching)
-        for name in ("gamma", "theta_max", "e_range", "ed_range", "width"):
-            value = check_gain(name, getattr(self, name), allow_zero=False)
-            object.__setattr__(self, name, value)
+    LIMITS: ClassVar = {
+        "lam": LAMBDA,
+        "k": SWITCHING_GAIN,
+        "boundary": BOUNDARY,
+        **{name: (name, False) for name in ("gamma", "theta_max", "e_range", "ed_range", "width")},
+    }
+
+    def check(self) -> None:
+        """Refuse an unknown membership shape.
+
+        Raises:
+            ConfigError: ``membership`` not one of :data:`MEMBERSHIPS`.
+        """
         check_str("membership", self.membership, MEMBERSHIPS)
 
 
@@ -134,9 +138,7 @@ def _step(e, ed, zdd, P, X, h, cols, u, s):
     mu = np.empty(ne)
     nu = np.empty(nd)
     for n in range(e.shape[0]):
-        for c in range(e.shape[1]):
-            u[n, c] = 0.0
-            s[n, c] = np.nan
+        clear_outputs(u, s, n)
         for c in cols:
             lam = P[n, 0, c]
             shape = P[n, 8, c]
@@ -203,21 +205,11 @@ class FuzzySmc(Law):
     @classmethod
     def params(cls, gains: FuzzySmcGains, nv: int) -> np.ndarray:
         """The parameter rows (12, nv) listed in the class docs."""
-        return np.stack(
-            [
-                per_coordinate(gains.lam, nv, "lambda", positive=True),
-                per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True),
-                1.0 / per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True),
-                np.full(nv, switching_code(gains.switching)),
-                per_coordinate(gains.gamma, nv, "gamma", positive=True),
-                per_coordinate(gains.theta_max, nv, "theta_max", positive=True),
-                per_coordinate(gains.e_range, nv, "e_range", positive=True),
-                per_coordinate(gains.ed_range, nv, "ed_range", positive=True),
-                np.full(nv, float(MEMBERSHIPS.index(gains.membership))),
-                per_coordinate(gains.width, nv, "width", positive=True),
-                np.full(nv, float(cls.sets[0])),
-                np.full(nv, float(cls.sets[1])),
-            ]
-        )
+        lam, k = gains.rows(nv, "lam", "k")
+        adapt = gains.rows(nv, "gamma", "theta_max", "e_range", "ed_range")
+        (width,) = gains.rows(nv, "width")
+        shape = np.full(nv, float(MEMBERSHIPS.index(gains.membership)))
+        sets = [np.full(nv, float(n)) for n in cls.sets]
+        return np.stack([lam, k, *gains.switching_rows(nv), *adapt, shape, width, *sets])
 
     step = staticmethod(_step)

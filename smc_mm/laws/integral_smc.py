@@ -34,19 +34,20 @@ uncertainty conditions", Proc. 35th IEEE CDC, 1996, pp. 4591-4596.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
-from .base import Law
-from .gains import check_gain, per_coordinate
-from .switching import phi, switching_code
+from .base import Law, clear_outputs
+from .gains import BOUNDARY, SWITCHING_GAIN, LawGains
+from .switching import phi
 
 __all__ = ["IntegralSmc", "IntegralSmcGains"]
 
 
 @dataclass(frozen=True)
-class IntegralSmcGains:
+class IntegralSmcGains(LawGains):
     """Gains of integral SMC (a number applies to every coordinate, or one per coordinate).
 
     Attributes:
@@ -63,22 +64,18 @@ class IntegralSmcGains:
     boundary: float | tuple[float, ...] = 0.05
     switching: str = "arctan"
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", check_gain("kp", self.kp, allow_zero=False))
-        object.__setattr__(self, "kd", check_gain("kd", self.kd, allow_zero=False))
-        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        switching_code(self.switching)
+    LIMITS: ClassVar = {
+        "kp": ("kp", False),
+        "kd": ("kd", False),
+        "k": SWITCHING_GAIN,
+        "boundary": BOUNDARY,
+    }
 
 
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):
     for n in range(e.shape[0]):
-        for c in range(e.shape[1]):
-            u[n, c] = 0.0
-            s[n, c] = np.nan
+        clear_outputs(u, s, n)
         for c in cols:
             kp = P[n, 0, c]
             kd = P[n, 1, c]
@@ -108,15 +105,7 @@ class IntegralSmc(Law):
     @classmethod
     def params(cls, gains: IntegralSmcGains, nv: int) -> np.ndarray:
         """Rows ``kp, kd, k, 1/Phi, switching code`` (5, nv)."""
-        return np.stack(
-            [
-                per_coordinate(gains.kp, nv, "kp", positive=True),
-                per_coordinate(gains.kd, nv, "kd", positive=True),
-                per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True),
-                1.0 / per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True),
-                np.full(nv, switching_code(gains.switching)),
-            ]
-        )
+        return np.stack([*gains.rows(nv, "kp", "kd", "k"), *gains.switching_rows(nv)])
 
     @classmethod
     def initial_state(cls, P: np.ndarray, e0: np.ndarray, ed0: np.ndarray) -> np.ndarray:

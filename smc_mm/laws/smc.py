@@ -32,24 +32,22 @@ Deviations from the paper's printed equations (its slips, see robot_spec.md):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
-from .._validate import check_str
 from ..engine.kernels import ED, ZDD, E, S, U, tangent
-from ..switching import SWITCHING_FUNCTIONS, switching_function
-from .base import Law
-from .gains import check_gain, per_coordinate
-from .switching import phi, switching_code
+from .base import Law, clear_outputs
+from .gains import BOUNDARY, LAMBDA, SWITCHING_GAIN, LawGains
+from .switching import phi
 
 __all__ = ["SlidingMode", "SmcGains"]
 
 
 @dataclass(frozen=True)
-class SmcGains:
+class SmcGains(LawGains):
     """Gains of the sliding-mode law (a number applies to every coordinate, or one per coordinate).
 
     Attributes:
@@ -64,25 +62,14 @@ class SmcGains:
     boundary: float | tuple[float, ...] = 0.05
     switching: str = "arctan"
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
-        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        check_str("switching", self.switching)
-        if self.switching not in SWITCHING_FUNCTIONS:
-            switching_function(self.switching)  # raises with the list of valid names
+    LIMITS: ClassVar = {"lam": LAMBDA, "k": SWITCHING_GAIN, "boundary": BOUNDARY}
 
 
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):  # noqa: ARG001 (X, h: the law has no state)
     """Kernel: u = zdd - lam ed - k phi(s / Phi), s = ed + lam e on the coordinates ``cols``."""
-    N, nv = e.shape
-    for n in range(N):
-        for i in range(nv):
-            u[n, i] = 0.0
-            s[n, i] = math.nan
+    for n in range(e.shape[0]):
+        clear_outputs(u, s, n)
         for c in range(cols.shape[0]):
             i = cols[c]
             lam = P[n, 0, i]
@@ -114,15 +101,7 @@ class SlidingMode(Law):
     @classmethod
     def params(cls, gains: SmcGains, nv: int) -> np.ndarray:
         """Rows lambda, k, 1 / Phi, code (see class docs), each (nv,)."""
-        lam = per_coordinate(gains.lam, nv, "lambda", positive=True)
-        k = per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True)
-        boundary = per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True)
-        P = np.empty((4, nv))
-        P[0] = lam
-        P[1] = k
-        P[2] = 1.0 / boundary
-        P[3] = switching_code(gains.switching)
-        return P
+        return np.stack([*gains.rows(nv, "lam", "k"), *gains.switching_rows(nv)])
 
     step = staticmethod(_step)
     control = staticmethod(_control)

@@ -61,18 +61,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
-from .base import Law
-from .gains import check_gain, per_coordinate
+from .base import Law, clear_outputs
+from .gains import LAMBDA, LawGains
 
 __all__ = ["SuperTwisting", "SuperTwistingGains", "super_twisting_gains"]
 
 
 @dataclass(frozen=True)
-class SuperTwistingGains:
+class SuperTwistingGains(LawGains):
     """Gains of super-twisting (a number for every coordinate, or one per coordinate).
 
     Attributes:
@@ -87,11 +88,12 @@ class SuperTwistingGains:
     alpha: float | tuple[float, ...] = 1.5
     margin: float | tuple[float, ...] = 1.1
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lam", check_gain("lambda", self.lam, allow_zero=False))
-        object.__setattr__(self, "L", check_gain("L", self.L, allow_zero=False))
-        object.__setattr__(self, "alpha", check_gain("alpha", self.alpha, allow_zero=False))
-        object.__setattr__(self, "margin", check_gain("margin", self.margin, allow_zero=False))
+    LIMITS: ClassVar = {
+        "lam": LAMBDA,
+        "L": ("L", False),
+        "alpha": ("alpha", False),
+        "margin": ("margin", False),
+    }
 
 
 def super_twisting_gains(L: float, alpha: float = 1.5, margin: float = 1.1) -> tuple[float, float]:
@@ -102,9 +104,7 @@ def super_twisting_gains(L: float, alpha: float = 1.5, margin: float = 1.1) -> t
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):
     for n in range(e.shape[0]):
-        for c in range(e.shape[1]):
-            u[n, c] = 0.0
-            s[n, c] = np.nan
+        clear_outputs(u, s, n)
         for c in cols:
             lam = P[n, 0, c]
             si = ed[n, c] + lam * e[n, c]
@@ -129,15 +129,7 @@ class SuperTwisting(Law):
     @classmethod
     def params(cls, gains: SuperTwistingGains, nv: int) -> np.ndarray:
         """Rows ``lambda, k1, k2`` (3, nv)."""
-        L = per_coordinate(gains.L, nv, "L", positive=True)
-        alpha = per_coordinate(gains.alpha, nv, "alpha", positive=True)
-        margin = per_coordinate(gains.margin, nv, "margin", positive=True)
-        return np.stack(
-            [
-                per_coordinate(gains.lam, nv, "lambda", positive=True),
-                alpha * np.sqrt(L),
-                margin * (1.0 + 2.0 / alpha**2) * L,
-            ]
-        )
+        L, alpha, margin, lam = gains.rows(nv, "L", "alpha", "margin", "lam")
+        return np.stack([lam, alpha * np.sqrt(L), margin * (1.0 + 2.0 / alpha**2) * L])
 
     step = staticmethod(_step)

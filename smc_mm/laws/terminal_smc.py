@@ -40,20 +40,21 @@ manipulators", Automatica 38(12), 2002, pp. 2159-2167.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._jit import njit
 from ..errors import ConfigError
-from .base import Law
-from .gains import check_gain, per_coordinate
-from .switching import phi, switching_code
+from .base import Law, clear_outputs
+from .gains import BOUNDARY, SWITCHING_GAIN, LawGains
+from .switching import phi
 
 __all__ = ["TerminalSmc", "TerminalSmcGains"]
 
 
 @dataclass(frozen=True)
-class TerminalSmcGains:
+class TerminalSmcGains(LawGains):
     """Gains of nonsingular terminal SMC (a number for every coordinate, or one per coordinate).
 
     Attributes:
@@ -70,25 +71,27 @@ class TerminalSmcGains:
     boundary: float | tuple[float, ...] = 0.001
     switching: str = "arctan"
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "beta", check_gain("beta", self.beta, allow_zero=False))
-        gamma = check_gain("gamma", self.gamma, allow_zero=False)
-        if not all(1.0 < g < 2.0 for g in np.atleast_1d(gamma)):
+    LIMITS: ClassVar = {
+        "beta": ("beta", False),
+        "gamma": ("gamma", False),
+        "k": SWITCHING_GAIN,
+        "boundary": BOUNDARY,
+    }
+
+    def check(self) -> None:
+        """Refuse an exponent outside (1, 2).
+
+        Raises:
+            ConfigError: gamma <= 1 or gamma >= 2 (on any coordinate).
+        """
+        if not all(1.0 < g < 2.0 for g in np.atleast_1d(self.gamma)):
             raise ConfigError(f"gamma must be in (1, 2) (Feng et al.'s p/q), got {self.gamma!r}")
-        object.__setattr__(self, "gamma", gamma)
-        object.__setattr__(self, "k", check_gain("k", self.k, allow_zero=True))
-        object.__setattr__(
-            self, "boundary", check_gain("boundary (Phi)", self.boundary, allow_zero=False)
-        )
-        switching_code(self.switching)
 
 
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):
     for n in range(e.shape[0]):
-        for c in range(e.shape[1]):
-            u[n, c] = 0.0
-            s[n, c] = np.nan
+        clear_outputs(u, s, n)
         for c in cols:
             beta = P[n, 0, c]
             gamma = P[n, 1, c]
@@ -123,14 +126,6 @@ class TerminalSmc(Law):
     @classmethod
     def params(cls, gains: TerminalSmcGains, nv: int) -> np.ndarray:
         """Rows ``beta, gamma, k, 1/Phi, switching code`` (5, nv)."""
-        return np.stack(
-            [
-                per_coordinate(gains.beta, nv, "beta", positive=True),
-                per_coordinate(gains.gamma, nv, "gamma", positive=True),
-                per_coordinate(gains.k, nv, "k", positive=True, allow_zero=True),
-                1.0 / per_coordinate(gains.boundary, nv, "boundary (Phi)", positive=True),
-                np.full(nv, switching_code(gains.switching)),
-            ]
-        )
+        return np.stack([*gains.rows(nv, "beta", "gamma", "k"), *gains.switching_rows(nv)])
 
     step = staticmethod(_step)
