@@ -18,10 +18,12 @@ import numpy as np
 import pandas as pd
 import pytest
 import tomllib
+from conftest import to_toml
 
 from smc_mm.cli import main
 from smc_mm.compare import run_compare
 from smc_mm.compare.stats import BOOTSTRAP, METRICS, draw_metrics, wilson
+from smc_mm.compare.table import format_league
 from smc_mm.metrics import compute_metrics
 from smc_mm.result import SimulationResult
 from smc_mm.scenario import scenario_from_dict
@@ -250,16 +252,46 @@ def test_tune_without_admissible_gains_is_one_line_and_writes_nothing(tmp_path, 
     assert not out.exists() and not list(tmp_path.glob("out*"))
 
 
-def test_workers_give_the_embedded_league(tmp_path):
-    """--workers runs the same chunks through the sweep engine's worker processes: same bits."""
-    from smc_mm.sweep.executors import make_executor
-
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """Two controllers, 0.3 s: the scenario file, its dict and its embedded (in-process) run."""
+    root = tmp_path_factory.mktemp("small")
     d = short(copy.deepcopy(CONTROLLERS[:2]))
     d["simulation"]["duration"] = 0.3
     d["metrics"]["transient"] = 0.1
-    a = run_compare(scenario(d), tmp_path / "a", figures=False)
-    b = run_compare(scenario(d), tmp_path / "b", executor=make_executor(2, None), figures=False)
-    assert json.dumps(a["league"]) == json.dumps(b["league"])
-    da = pd.read_parquet(tmp_path / "a" / "draws.parquet")
-    db = pd.read_parquet(tmp_path / "b" / "draws.parquet")
-    pd.testing.assert_frame_equal(da, db)
+    path = root / "small.toml"
+    path.write_text(to_toml(d), encoding="utf-8")
+    doc = run_compare(scenario(d), root / "embedded", figures=False)
+    return {"root": root, "path": path, "dict": d, "doc": doc, "out": root / "embedded"}
+
+
+def _same_tables(a: Path, b: Path) -> None:
+    for name in ("league", "draws"):
+        pd.testing.assert_frame_equal(
+            pd.read_parquet(a / f"{name}.parquet"), pd.read_parquet(b / f"{name}.parquet")
+        )
+
+
+def test_workers_give_the_embedded_league(small, tmp_path):
+    """--workers runs the same chunks through the sweep engine's worker processes: same bits."""
+    from smc_mm.sweep.executors import make_executor
+
+    b = run_compare(
+        scenario(small["dict"]), tmp_path / "b", executor=make_executor(2, None), figures=False
+    )
+    assert json.dumps(small["doc"]["league"]) == json.dumps(b["league"])
+    _same_tables(small["out"], tmp_path / "b")
+
+
+def test_dask_local_gives_the_embedded_league(small, cli):
+    """`smc-mm compare --dask local` (a LocalCluster of two worker processes): the same draws
+    and league, bit for bit, as the embedded run, and it prints that league."""
+    out = small["root"] / "dask"
+    proc = cli("compare", small["path"], "--out", out, "--dask", "local", "--no-figures",
+               timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    _same_tables(small["out"], out)
+    assert format_league(small["doc"]["league"]) in proc.stdout
+    assert json.loads((out / "compare.json").read_text())["executor"] == "dask=local"
+    assert small["doc"]["executor"] == "embedded"
+    assert "Traceback" not in proc.stderr

@@ -1,14 +1,14 @@
 """Seeded randomized fault injection: signals over each command's whole life, silent sockets.
 
-Signals: every command (``run``, ``paper``, ``sweep`` embedded and with ``--workers 2``,
-``payload``, ``replay --html``, ``init --out``) writes into an output that holds an earlier
-one (a ``run`` folder for ``run``, ``paper`` and ``sweep``), and is sent SIGINT, SIGTERM or
-SIGHUP at a seeded random moment of one of three phases:
+Signals: every command (``run``, ``paper``, ``sweep`` and ``compare`` embedded and with
+``--workers 2``, ``payload``, ``replay --html``, ``init --out``) writes into an output that
+holds an earlier one (a ``run`` folder for ``run``, ``paper``, ``sweep`` and ``compare``), and
+is sent SIGINT, SIGTERM or SIGHUP at a seeded random moment of one of three phases:
 
 - ``start``: 0-0.4 s after it installs its handlers, during the imports of numpy, Pinocchio
   and numba;
 - ``middle``: a random delay after its first progress line (simulating, a sweep's chunk, a
-  payload round);
+  payload round, a compared controller's draws);
 - ``end``: 0-4 ms after it printed its last line (``wrote ...``; stopped by SIGSTOP the moment
   the line is read, then continued), when the command is over and the process is exiting.
 
@@ -53,6 +53,16 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 TEMP = (".smc-mm-", ".tmp")
 
 
+def _compare_scenario() -> str:
+    """The paper compare example cut to two controllers, four draws of 0.5 s."""
+    data = tomllib.loads((EXAMPLES / "compare_paper.toml").read_text(encoding="utf-8"))
+    data["simulation"]["duration"] = 0.5
+    data["metrics"]["transient"] = 0.1
+    data["compare"].update(samples=4, chunk=2)
+    data["compare"]["controllers"] = data["compare"]["controllers"][:2]
+    return to_toml(data)
+
+
 def _run_scenario(n_cases: int, name: str) -> str:
     data = tomllib.loads((EXAMPLES / "fast_circle.toml").read_text(encoding="utf-8"))
     cases = [{"label": "sat"}, {"label": "tanh"}, {"label": "arctan", "switching": "arctan"}]
@@ -70,6 +80,7 @@ def world(tmp_path_factory, cli):
     (root / "new.toml").write_text(_run_scenario(2, "new"), encoding="utf-8")
     sweep = paper_body() + TINY_SWEEP
     (root / "sweep_new.toml").write_text(sweep, encoding="utf-8")
+    (root / "compare_new.toml").write_text(_compare_scenario(), encoding="utf-8")
     (root / "arm1.urdf").write_text(PAYLOAD_URDF, encoding="utf-8")
     coarse = PAYLOAD_SCENARIO.replace("tolerance = 0.002", "tolerance = 0.3")
     (root / "pay_old.toml").write_text(coarse, encoding="utf-8")
@@ -83,6 +94,7 @@ def world(tmp_path_factory, cli):
         ["sweep", "sweep_new.toml", "--out", "new_sweep", "--no-figures"],
         ["payload", "pay_new.toml", "--out", "new_pay"],
         ["init", "--out", "new_init.toml"],
+        ["compare", "compare_new.toml", "--out", "new_compare", "--no-figures", "--quiet"],
     ]
     then = [["replay", "old_run/01_sat/result.npz", "--html", "new.html"]]
     for batch in (first, then):
@@ -146,12 +158,27 @@ COMMANDS = {
         None,
         ("start", "end"),
     ),
+    "compare": (
+        ["compare", "compare_new.toml", "--out", "OUT", "--no-figures"],
+        "old_run",
+        "new_compare",
+        "compare: ",
+        ("start", "middle", "end"),
+    ),
+    "compare-workers": (
+        ["compare", "compare_new.toml", "--out", "OUT", "--no-figures", "--workers", "2"],
+        "old_run",
+        "new_compare",
+        "compare: ",
+        ("middle", "end"),
+    ),
 }
 #: Cases per command: every phase of every command at least once (``run``'s three twice); the
 #: signal cycles through SIGINT, SIGTERM and SIGHUP over the whole plan, so each phase meets
 #: each signal across the commands.  (Fewer than the 40 of the first trial, for CI's time: the
 #: three signals take one code path, the phases are what differ.)
-CASES = {"run": 6, "paper": 2, "sweep": 3, "sweep-workers": 3, "payload": 3, "replay": 2, "init": 2}
+CASES = {"run": 6, "paper": 2, "sweep": 3, "sweep-workers": 3, "payload": 3, "replay": 2, "init": 2,
+         "compare": 3, "compare-workers": 2}  # fmt: skip
 
 
 def plan() -> list[dict]:
@@ -179,7 +206,7 @@ def plan() -> list[dict]:
 
 #: Files of a complete output compared byte for byte with the reference (the rest by name:
 #: figures, and files that record the time they were written).
-SAME_BYTES = ("results.csv", "payload.csv")
+SAME_BYTES = ("results.csv", "payload.csv", "league.csv", "draws.csv")
 
 
 def _same_output(out: Path, ref: Path) -> bool:
@@ -252,9 +279,9 @@ def signalled(world: Path, case: dict) -> list[str]:
 
 
 def test_signals_at_random_moments_of_every_command(world):
-    """21 seeded signals over the start-up, middle and end of every command: nothing lost."""
+    """26 seeded signals over the start-up, middle and end of every command: nothing lost."""
     cases = plan()
-    assert len(cases) == 21
+    assert len(cases) == 26
     with ThreadPoolExecutor(max_workers=3) as pool:
         problems = [p for ps in pool.map(lambda c: signalled(world, c), cases) for p in ps]
     assert not problems, "\n".join(problems)

@@ -21,7 +21,8 @@ Output folder (one transaction, :class:`~smc_mm.output_dir.OutputFolder`)::
 
     OUT/league.csv, league.parquet    one row per controller (see :mod:`.stats`)
     OUT/draws.csv, draws.parquet      one row per (controller, draw): parameters, status, metrics
-    OUT/compare.json                  spec, intervals, gains (tuning), league, median draw
+    OUT/compare.json                  spec, executor, intervals, gains (tuning), league,
+                                      median draw
     OUT/compare_metrics.png           box plots of each metric per controller
     OUT/compare_traces.png            torque and sliding variable of each law, median draw
     OUT/median/<i>/result.npz         the median draw's run of controller i
@@ -187,6 +188,7 @@ def run_compare(scenario: Scenario, out: Path, *, executor=None, figures=True, s
         traces.append(outcome)
     doc = {
         "scenario": scenario.describe(),
+        "executor": executor.name,
         "confidence": spec.confidence,
         "intervals": {
             "mean": f"seeded percentile bootstrap, {BOOTSTRAP} resamples "

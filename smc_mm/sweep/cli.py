@@ -1,4 +1,9 @@
-"""The ``smc-mm sweep`` and ``smc-mm payload`` subcommands."""
+"""The ``smc-mm sweep`` and ``smc-mm payload`` subcommands, and what they share with ``compare``.
+
+:func:`add_executor_options` (``--workers N | --dask ADDR``) and :func:`scenario_for_output`
+(the checks before a command that writes a folder reads its scenario's work) serve every
+command that runs cases through the sweep engine.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-__all__ = ["add_sweep_parsers"]
+__all__ = ["MAX_WORKERS", "add_executor_options", "add_sweep_parsers", "scenario_for_output"]
 
 
 #: Most worker processes ``--workers`` starts (each holds its own robot model and batch).
@@ -24,6 +29,40 @@ def _workers(text: str) -> int:
     return n
 
 
+def add_executor_options(p: argparse.ArgumentParser) -> None:
+    """``--workers N`` or ``--dask ADDR`` (one of them; see :func:`.executors.make_executor`)."""
+    ex = p.add_mutually_exclusive_group()
+    ex.add_argument("--workers", type=_workers, metavar="N", help="N local worker processes")
+    ex.add_argument("--dask", metavar="ADDR", help="Dask scheduler tcp://host:port, or 'local'")
+
+
+def scenario_for_output(args, section: str | None = None):
+    """The scenario ``args.scenario`` of a command writing the folder ``args.out``.
+
+    Checks, in this order and before any work: ``--out`` names a folder, the scenario loads
+    (and has ``[section]`` when given), the output is not one of its inputs; then prints the
+    scenario's ``note:`` lines unless ``args.quiet``.
+
+    Raises:
+        ConfigError: ``--out`` empty or ``.``, no ``[section]``, or the output is (or holds)
+            one of the scenario's inputs (:mod:`smc_mm.overlap`).
+        ScenarioFileError: the scenario cannot be read.
+    """
+    from ..errors import ConfigError
+    from ..overlap import refuse_output_onto_inputs, scenario_inputs
+    from ..scenario import load_scenario
+
+    if str(args.out) in ("", "."):
+        raise ConfigError(f"--out must name a folder, got {str(args.out)!r}")
+    scenario = load_scenario(args.scenario)
+    if section is not None and getattr(scenario, section) is None:
+        raise ConfigError(f"{scenario.source} has no [{section}] section; nothing to {section}")
+    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
+    for note in [] if args.quiet else scenario.notes():
+        print(f"note: {note}", file=sys.stderr, flush=True)
+    return scenario
+
+
 def add_sweep_parsers(sub) -> None:
     """Register ``sweep`` and ``payload`` on the ``smc-mm`` subparsers."""
     s = sub.add_parser(
@@ -34,9 +73,7 @@ def add_sweep_parsers(sub) -> None:
     )
     s.add_argument("scenario", type=Path, help="scenario TOML file with a [sweep] section")
     s.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    ex = s.add_mutually_exclusive_group()
-    ex.add_argument("--workers", type=_workers, metavar="N", help="N local worker processes")
-    ex.add_argument("--dask", metavar="ADDR", help="Dask scheduler tcp://host:port, or 'local'")
+    add_executor_options(s)
     s.add_argument("--case", metavar="ID", help="re-run one case alone, full outputs in --out")
     s.add_argument(
         "--keep",
@@ -64,18 +101,10 @@ def add_sweep_parsers(sub) -> None:
 
 
 def _cmd_sweep(args) -> int:
-    from ..errors import ConfigError
-    from ..overlap import refuse_output_onto_inputs, scenario_inputs
-    from ..scenario import load_scenario
     from .executors import make_executor
     from .run import run_sweep
 
-    if str(args.out) in ("", "."):
-        raise ConfigError(f"--out must name a folder, got {str(args.out)!r}")
-    scenario = load_scenario(args.scenario)
-    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
-    for note in [] if args.quiet else scenario.notes():
-        print(f"note: {note}", file=sys.stderr, flush=True)
+    scenario = scenario_for_output(args)
     keep = None
     if args.keep is not None:
         keep = [k.strip() for k in args.keep.split(",") if k.strip()]
@@ -120,14 +149,9 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_payload(args) -> int:
-    from ..overlap import refuse_output_onto_inputs, scenario_inputs
-    from ..scenario import load_scenario
     from .payload import run_payload
 
-    scenario = load_scenario(args.scenario)
-    refuse_output_onto_inputs(args.out, "--out", scenario_inputs(scenario), folder=True)
-    for note in [] if args.quiet else scenario.notes():
-        print(f"note: {note}", file=sys.stderr, flush=True)
+    scenario = scenario_for_output(args)
     doc = run_payload(scenario, args.out, stream=None if args.quiet else sys.stderr)
     for row in doc["cases"]:
         lo, hi = row["mass_lo_kg"], row["mass_hi_kg"]
