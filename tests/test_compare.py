@@ -295,3 +295,25 @@ def test_dask_local_gives_the_embedded_league(small, cli):
     assert json.loads((out / "compare.json").read_text())["executor"] == "dask=local"
     assert small["doc"]["executor"] == "embedded"
     assert "Traceback" not in proc.stderr
+
+
+def test_box_plots_hold_each_controllers_draws(league):
+    """Each panel's mean markers are the controllers' means over their non-failed draws
+    (end-effector errors drawn in mm); a controller whose draws all failed has no box."""
+    from smc_mm.plotting.compare import plot_metric_boxes
+
+    _, out = league
+    draws = pd.read_parquet(out / "draws.parquet")
+    names = ["classic", "st", "wild"]
+    fig = plot_metric_boxes(draws, names)
+    for ax, col in zip(fig.axes, METRICS):
+        scale = 1e3 if col.startswith("ee_") else 1.0
+        means = [ln.get_xdata()[0] for ln in ax.lines if ln.get_marker() == "^"]  # horizontal
+        means = [m for m in means if np.isfinite(m)]
+        want = []
+        for n in names:
+            v = draws.loc[draws["controller"] == n, col].to_numpy(dtype=float)
+            if np.isfinite(v).any():
+                want.append(scale * v[np.isfinite(v)].mean())
+        assert len(want) == 2 and means == pytest.approx(want, rel=1e-12), col
+        assert ax.get_title().endswith("[mm]") == (scale == 1e3)

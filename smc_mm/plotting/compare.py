@@ -24,16 +24,17 @@ def _horizontal() -> dict:
 def plot_metric_boxes(draws, names, fig=None):
     """One panel per metric: a horizontal box plot per controller over its non-failed draws.
 
-    The controllers are rows named once, on the left panel: horizontal names never collide,
-    however many controllers there are.
+    End-effector errors are drawn in mm (the league table's unit).  The controllers are rows
+    named once, on the left panel: horizontal names never collide, however many there are.
     """
     height = max(3.5, 1.6 + 0.4 * len(names))
     fig, axes = new_figure(fig, 1, len(METRICS), figsize=(3.2 * len(METRICS), height), sharey=True)
     for ax, (col, (label, unit)) in zip(axes[0], METRICS.items()):
+        scale, unit = (1e3, "mm") if unit == "m" else (1.0, unit)
         data = []
         for n in names:
             v = draws.loc[draws["controller"] == n, col].to_numpy(dtype=float)
-            data.append(v[np.isfinite(v)])
+            data.append(scale * v[np.isfinite(v)])
         ax.boxplot(data, showmeans=True, **_horizontal())
         ax.set_title(f"{label} [{unit}]")
     axes[0, 0].set_yticks(range(1, len(names) + 1), names)
