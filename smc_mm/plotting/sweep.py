@@ -167,27 +167,51 @@ def _param_text(row, params) -> str:
 
 
 _OFFSETS = (
-    (5, 5, "left", "bottom"),
-    (5, -5, "left", "top"),
-    (-5, 5, "right", "bottom"),
-    (-5, -5, "right", "top"),
-    (0, 8, "center", "bottom"),
-    (0, -8, "center", "top"),
+    (6, 6, "left", "bottom"),
+    (6, -6, "left", "top"),
+    (-6, 6, "right", "bottom"),
+    (-6, -6, "right", "top"),
+    (0, 9, "center", "bottom"),
+    (0, -9, "center", "top"),
     (10, 0, "left", "center"),
     (-10, 0, "right", "center"),
+    (14, 14, "left", "bottom"),
+    (14, -14, "left", "top"),
+    (-14, 14, "right", "bottom"),
+    (-14, -14, "right", "top"),
 )
 
 
-def _place_labels(ax, points, labels) -> int:
-    """Label points where the text overlaps no other label and stays in the axes.
+def _obstacles(ax, x, y, order, renderer) -> list:
+    """Canvas boxes a label must not cover: every point's marker and the front's line."""
+    from matplotlib.transforms import Bbox
 
-    Each label tries eight positions around its point, in turn; one that finds no free place
+    pts = ax.transData.transform(np.column_stack([x, y])[np.isfinite(x) & np.isfinite(y)])
+    line = ax.transData.transform(np.column_stack([x[order], y[order]]))
+    for a, b in zip(line[:-1], line[1:]):  # the segments, sampled every 3 px
+        n = max(2, int(np.hypot(*(b - a)) // 3))
+        pts = np.vstack([pts, a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)])
+    r = 3.5 * renderer.points_to_pixels(1.0)  # about a marker's radius
+    return [Bbox([[px - r, py - r], [px + r, py + r]]) for px, py in pts]
+
+
+def _place_labels(ax, points, labels, obstacles=()) -> int:
+    """Label points where the text covers no other label, no point, no line, inside the axes.
+
+    Each label tries twelve positions around its point, in turn; one that finds no free place
     is left out (the point keeps its marker).  Returns the number of labels placed.
+
+    Args:
+        ax: The axes.
+        points: ``(x, y)`` in data coordinates per label.
+        labels: The texts.
+        obstacles: A function of the renderer returning the canvas boxes to keep clear.
     """
     fig = ax.figure
     fig.draw_without_rendering()  # the final layout, so the text sizes on the canvas are known
     renderer = fig.canvas.get_renderer()
     frame = ax.get_window_extent(renderer)
+    blocked = list(obstacles(renderer)) if callable(obstacles) else list(obstacles)
     taken = []
     placed = 0
     for (x, y), label in zip(points, labels):
@@ -196,12 +220,12 @@ def _place_labels(ax, points, labels) -> int:
                 label, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=7,
                 ha=ha, va=va, gid="pareto_label",
             )  # fmt: skip
-            box = text.get_window_extent(renderer)
+            box = text.get_window_extent(renderer).padded(1.0)
             inside = (
                 box.x0 >= frame.x0 and box.x1 <= frame.x1
                 and box.y0 >= frame.y0 and box.y1 <= frame.y1
             )  # fmt: skip
-            if inside and not any(box.overlaps(other) for other in taken):
+            if inside and not any(box.overlaps(other) for other in taken + blocked):
                 taken.append(box)
                 placed += 1
                 break
@@ -213,8 +237,8 @@ def plot_pareto(df, fig=None, max_labels: int = 12, params=None):
     """Tracking error against chattering, the non-dominated cases highlighted and labelled.
 
     The front's points are labelled with their parameters (``λ=50, k=10``), at most
-    ``max_labels`` of them evenly along the front, each placed where it overlaps no other
-    label (one that finds no free place is left out).
+    ``max_labels`` of them evenly along the front, each placed where it covers no other label,
+    no point and not the front's line (one that finds no free place is left out).
 
     Args:
         df: The sweep table.
@@ -248,7 +272,8 @@ def plot_pareto(df, fig=None, max_labels: int = 12, params=None):
         if params
         else [str(i) for i in rows["case_id"]]
     )
-    _place_labels(ax, [(x[i], y[i]) for i in shown], labels)
+    points = [(x[i], y[i]) for i in shown]
+    _place_labels(ax, points, labels, lambda r: _obstacles(ax, x, y, order, r))
     return fig
 
 
