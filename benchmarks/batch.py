@@ -11,8 +11,8 @@ Prints, measured in this one process (medians over --repeat runs):
 - the ratio of each to the single run (target, issue 9: at most 0.3 at N = 64; issue 16: the
   lockstep loop at most 1.5 us per case-step at N = 256);
 - Pinocchio's own ``rneaInParallel`` + ``abaInParallel`` on a ``ModelPool`` for the same N (one
-  pair per control step, nothing else), microseconds per case per step, and the lockstep loop's
-  multiple of it;
+  pair per control step, nothing else), microseconds per case per step, the lockstep loop's
+  multiple of it, and that of the engine's compiled RNEA + ABA alone (the two alternating);
 - the agreement of the four paper cases between the two engines (max |q| difference and the
   chattering index of joint 1), which shows where the saturated start-up is chaotic;
 - with --sweep400: the wall time of a 20 x 20 (lambda, k) grid of the paper's run through
@@ -34,6 +34,7 @@ from step_time import time_simulate  # this folder's step-time benchmark
 
 from smc_mm.batch import BatchCase, simulate_batch
 from smc_mm.controllers import SmcGains
+from smc_mm.engine.compiled_dynamics import lane_dynamics
 from smc_mm.metrics import compute_metrics
 from smc_mm.paper import paper_scenario_path
 from smc_mm.runner import make_controller, prepare
@@ -81,24 +82,35 @@ def time_batch(scenario, prepared, cases, repeat: int, threads: int):
     return walls, loops
 
 
-def time_pinocchio_parallel(prepared, n: int, steps: int, repeat: int, threads: int) -> list:
-    """Wall seconds of `steps` rneaInParallel + abaInParallel pairs on n lanes, `repeat` times."""
+def time_pinocchio_parallel(prepared, n: int, steps: int, repeat: int, threads: int) -> tuple:
+    """Wall seconds of `steps` RNEA + ABA pairs on n lanes, `repeat` times, alternating.
+
+    Returns (Pinocchio's rneaInParallel + abaInParallel, the engine's compiled kernels).
+    """
     model = prepared.plant.model
     pool = pin.ModelPool(model, threads)
+    compiled = lane_dynamics(["plant"] * n, {"plant": prepared.plant})
     rng = np.random.default_rng(0)
     Q = np.stack([pin.integrate(model, prepared.q0, 0.1 * rng.normal(size=model.nv))
                   for _ in range(n)])  # fmt: skip
     V = 0.1 * rng.normal(size=(n, model.nv))
     A = rng.normal(size=(n, model.nv))
     T, ACC = np.empty_like(V), np.empty_like(V)
-    out = []
+    theirs, ours = [], []
+    compiled.rnea(Q, V, A, T)  # compiled (or loaded from the cache) before timing
+    compiled.aba(Q, V, T, ACC)
     for _ in range(repeat):
         t0 = time.perf_counter()
         for _ in range(steps):
             pin.rneaInParallel(threads, pool, Q.T, V.T, A.T, T.T)
             pin.abaInParallel(threads, pool, Q.T, V.T, T.T, ACC.T)
-        out.append(time.perf_counter() - t0)
-    return out
+        theirs.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            compiled.rnea(Q, V, A, T)
+            compiled.aba(Q, V, T, ACC)
+        ours.append(time.perf_counter() - t0)
+    return theirs, ours
 
 
 def agreement(scenario, prepared, offset) -> list[str]:
@@ -178,14 +190,16 @@ def main() -> None:
             )
             loop_us[n, threads] = us_loop
     print("\nPinocchio's rneaInParallel + abaInParallel alone, the same N (one pair per step):\n")
-    print("| N | threads | us / case / step | lockstep loop / this |")
-    print("|---:|---:|---:|---:|")
+    print("| N | threads | us / case / step | lockstep loop / this | compiled RNEA + ABA / this |")
+    print("|---:|---:|---:|---:|---:|")
     for n in args.sizes:
         for threads in args.threads:
             par_steps = max(200, steps // 5)
-            walls = time_pinocchio_parallel(prepared, n, par_steps, args.repeat, threads)
-            us = 1e6 * statistics.median(walls) / (n * par_steps)
-            print(f"| {n} | {threads} | {us:.2f} | {loop_us[n, threads] / us:.2f} |")
+            theirs, ours = time_pinocchio_parallel(prepared, n, par_steps, args.repeat, threads)
+            us = 1e6 * statistics.median(theirs) / (n * par_steps)
+            own = 1e6 * statistics.median(ours) / (n * par_steps)
+            print(f"| {n} | {threads} | {us:.2f} | {loop_us[n, threads] / us:.2f} "
+                  f"| {own / us:.2f} |")  # fmt: skip
     if args.sweep400:
         cases = grid_cases(400, offset)
         t0 = time.perf_counter()
