@@ -277,6 +277,18 @@ def test_summary_overlays_joint1_torque_of_each_run_in_window():
     assert "joint 1" in ax.get_title() and "N m" in ax.get_ylabel()
 
 
+def test_summary_names_a_prismatic_first_joint_force_in_newtons():
+    """A first arm joint in metres (a prismatic torso) is drawn as a force [N], not a torque."""
+    results = [make_result(n=401)]
+    fig = plot_summary(CASES[:1], results, window=(0.1, 0.2))
+    assert "N m" in fig.axes[-1].get_ylabel()
+    limits = {NAMES[3]: {"unit": "m"}}
+    results[0].metadata["joint_limits"] = limits
+    fig = plot_summary(CASES[:1], results, window=(0.1, 0.2))
+    ax = fig.axes[-1]
+    assert ax.get_ylabel() == "applied force [N]" and "force" in ax.get_title()
+
+
 @pytest.mark.parametrize(
     "cases, results, window, match",
     [

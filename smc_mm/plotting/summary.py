@@ -19,6 +19,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import ConfigError
+from .case import _linear
 from .style import blank_figure, case_label, joint_label, series_colors
 
 __all__ = ["plot_summary"]
@@ -261,7 +262,7 @@ def _torque_panel(ax, results, labels, window) -> None:
     a, b = _default_window(results) if window is None else (float(window[0]), float(window[1]))
     if not b > a:
         raise ConfigError(f"window must be (t_start, t_end) with t_end > t_start, got {window!r}")
-    name = None
+    name, linear = None, False
     colors = series_colors(len(results))
     for n, (result, label) in enumerate(zip(results, labels)):
         t = np.asarray(result.t)
@@ -274,13 +275,15 @@ def _torque_panel(ax, results, labels, window) -> None:
         j = int(np.asarray(result.arm_index)[0])
         if name is None and j < len(result.coordinate_names):
             name = joint_label(result.coordinate_names[j])
+            linear = _linear(result, j)
         tau = np.asarray(result.tau_applied)[keep, j]
         ax.plot(
             t[keep], tau, linewidth=1.0, color=colors[n], label=label, zorder=3 + len(results) - n
         )  # the first case on top
     ax.set_xlim(a, b)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("applied torque [N m]")
-    ax.set_title(f"{name or 'joint 1'} applied torque, t = {a:g}..{b:g} s")
+    what = "force" if linear else "torque"  # a prismatic first arm joint (TIAGo's torso) pushes
+    ax.set_ylabel(f"applied {what} [{'N' if linear else 'N m'}]")
+    ax.set_title(f"{name or 'joint 1'} applied {what}, t = {a:g}..{b:g} s")
     ax.grid(alpha=0.3)
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
