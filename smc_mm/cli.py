@@ -46,6 +46,11 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="frames per second of the HTML replays (default 30)",
     )
+    p.add_argument(
+        "--follow-base",
+        action="store_true",
+        help="open report.html and the replays with 'follow the base' ticked (a moving base)",
+    )
     p.add_argument("--quiet", action="store_true", help="print only the results table")
 
 
@@ -119,6 +124,7 @@ def _run_and_report(scenario, args, command: str, extra_fn=None) -> list[dict]:
         replay_fps=args.replay_fps,
         extra=extra,
         report=not args.no_report,
+        follow_base=args.follow_base,
     )
     print(
         f"scenario: {scenario.name} ({scenario.source}); errors after t >= {scenario.transient:g} s"

@@ -191,6 +191,7 @@ def write_report(
     extra: dict | None = None,
     command: str = "report",
     report: bool = True,
+    follow_base: bool = False,
 ) -> list[dict]:
     """Write metrics.json, per-case results, figures and replays; return the case records.
 
@@ -205,6 +206,7 @@ def write_report(
         extra: More top-level entries for metrics.json (e.g. the paper's claims).
         report: Write ``report.html`` (:func:`smc_mm.report_html.write_html_report`).
         command: Recorded in the folder's marker file when ``out_dir`` is a path.
+        follow_base: Open ``report.html`` and the replays with "follow the base" ticked.
 
     Raises:
         OutputFolderError: ``out_dir`` is a file or a folder smc_mm did not write.
@@ -217,10 +219,12 @@ def write_report(
     records = [case_record(case, result, scenario.transient) for case, result in runs]
     with folder as out:
         scenes = _write_files(
-            out, scenario, runs, slugs, records, figures, replay, replay_fps, extra
+            out, scenario, runs, slugs, records, figures, replay, replay_fps, extra, follow_base
         )
         if report:
-            write_case_report(out / "report.html", scenario, runs, records, scenes)
+            write_case_report(
+                out / "report.html", scenario, runs, records, scenes, follow_base=follow_base
+            )
     return records
 
 
@@ -232,10 +236,13 @@ def scenario_text(scenario: Scenario) -> str:
         return ""
 
 
-def write_case_report(path, scenario: Scenario, runs, records, scenes=None) -> Path:
+def write_case_report(
+    path, scenario: Scenario, runs, records, scenes=None, follow_base: bool = False
+) -> Path:
     """``report.html`` of a run or the paper: every case's replay, series and metrics.
 
-    ``scenes`` are the cases' recorded replays (the ``replay.html`` ones), reused if given.
+    ``scenes`` are the cases' recorded replays (the ``replay.html`` ones), reused if given;
+    ``follow_base`` opens the page with "follow the base" ticked.
     """
     from .report_html import ReportCase, write_html_report
 
@@ -249,10 +256,13 @@ def write_case_report(path, scenario: Scenario, runs, records, scenes=None) -> P
         cases,
         title=f"smc_mm report: {scenario.name}",
         scenario_text=scenario_text(scenario),
+        follow_base=follow_base,
     )
 
 
-def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fps, extra):
+def _write_files(
+    out, scenario, runs, slugs, records, figures, replay, replay_fps, extra, follow_base=False
+):
     """Write every file but report.html; returns the recorded replays (None without)."""
     scenes = []
     for slug, rec, (case, result) in zip(slugs, records, runs):
@@ -270,7 +280,10 @@ def _write_files(out, scenario, runs, slugs, records, figures, replay, replay_fp
             from .viewer.html import record_replay
 
             window = record_replay(result, fps=replay_fps)
-            write_case_replay(result, out / slug / "replay.html", fps=replay_fps, window=window)
+            write_case_replay(
+                result, out / slug / "replay.html", fps=replay_fps, window=window,
+                follow_base=follow_base,
+            )  # fmt: skip
             rec["replay"] = f"{slug}/replay.html"
         scenes.append(window)
     if figures:

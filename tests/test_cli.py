@@ -205,3 +205,19 @@ def test_subcommand_help(command, capsys):
         main([command, "--help"])
     assert exc.value.code == 0
     assert f"usage: smc-mm {command}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("follow", [False, True])
+def test_run_follow_base_ticks_the_report_and_the_replays(
+    follow, short_scenario, write_scenario, tmp_path, capsys
+):
+    """`run --follow-base` opens report.html and each replay with "follow the base" ticked."""
+    path = write_scenario(short_scenario, "short")
+    out = tmp_path / "out"
+    flags = ["--no-figures", "--quiet", *(["--follow-base"] if follow else [])]
+    assert main(["run", str(path), "--out", str(out), *flags]) == 0
+    capsys.readouterr()
+    for page in (out / "report.html", out / "01_lambda50_k10" / "replay.html"):
+        box = re.search(r'<input id="follow" type="checkbox"( checked)?>', page.read_text("utf-8"))
+        assert box is not None, page  # the base moves: the page offers to follow it
+        assert bool(box.group(1)) == follow, page

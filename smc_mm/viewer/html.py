@@ -198,15 +198,21 @@ def write_html_replay(
     return path
 
 
-def write_case_replay(result, path: str | Path, fps: float = DEFAULT_FPS, window=None) -> Path:
+def write_case_replay(
+    result, path: str | Path, fps: float = DEFAULT_FPS, window=None, follow_base: bool = False
+) -> Path:
     """Write the HTML replay of one case of ``smc-mm paper`` / ``smc-mm run``.
 
     Same as :func:`write_html_replay` with the title taken from the result's metadata;
-    ``window`` is a scene already recorded by :func:`record_replay` (recorded here if None).
+    ``window`` is a scene already recorded by :func:`record_replay` (recorded here if None);
+    ``follow_base`` ticks "follow the base" (a scene whose base moves).
     """
     if window is None:
-        return write_html_replay(result, path, fps=fps, title=case_title(result))
+        return write_html_replay(
+            result, path, fps=fps, title=case_title(result), follow_base=follow_base
+        )
     path = Path(path)
     with atomic_path(path) as tmp:
-        tmp.write_text(replay_page(window, case_title(result)), encoding="utf-8")
+        page = replay_page(window, case_title(result), follow_base=follow_base)
+        tmp.write_text(page, encoding="utf-8")
     return path
