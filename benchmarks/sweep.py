@@ -1,108 +1,264 @@
-"""A 400-case (lambda, k) sweep of the paper's 10 s run: embedded, local workers, Dask LocalCluster.
+"""Sweep speed: the marginal cost of a case-step against one simulate() per step, and the 10^4 map.
 
-Usage: python benchmarks/sweep.py [--duration S] [--repeat N] [--cases 100 400] [--workers 2]
+Usage: python benchmarks/sweep.py [--duration 2] [--small 64] [--big 512] [--workers 2]
+                                  [--robots paper tiago diff_drive] [--profile]
+                                  [--cases 10000] [--dask]
 
-Runs examples/paper_gain_map.toml (20 x 20 grid, lambda 10..200, k 5..100, chunks of 40) through
-``run_sweep`` in this process, into a fresh temporary folder each time, figures off, and prints
-the wall time (median over --repeat runs) of:
-- the embedded executor (chunk after chunk, one lockstep batch per chunk), for each --cases
-  (the first N cases of the grid: how the cost grows with N);
-- --workers local worker processes (spawned; each builds its models once);
-- a Dask LocalCluster of two single-threaded worker processes (started inside the timing);
-with cases per second and the ratio to the embedded run, and, for scale, the estimated cost
-of the same cases as one ``simulate()`` call each (median of 5 single runs times N).
+Every sweep runs as the command a user types, ``smc-mm sweep FILE --out DIR --workers 2
+--no-figures --no-report --quiet``, in a fresh temporary folder, on a (lambda, k) grid of the
+robot's example scenario (examples/paper_gain_map.toml, tiago_arc.toml,
+paper_diffdrive_scurve.toml) at ``--duration`` seconds, 1 kHz, default chunk size.
+Per robot it prints, measured side by side in this one run:
+
+- one ``simulate()`` per control step (median of 5 runs of the scenario's own case) [us];
+- the marginal cost of one case-step of the sweep, with start-up costs (interpreter and
+  worker start, imports, models, the IK, kernel compilation) removed by differencing two
+  sweep sizes: ``(wall(big) - wall(small)) / ((big - small) * steps)`` [us];
+- their ratio (issue 16's target: at most 0.12);
+- the fixed cost of a sweep, the small sweep's wall time less its cases at the marginal cost
+  (interpreter, imports, models and IK, worker start-up, kernels loaded, table written).
+
+``--profile`` splits one chunk of the paper map (in this process) into its parts: context
+(models, IK, kernel compilation), lanes, the lockstep loop, the metrics on the batch's arrays,
+the records, the chunk file; and, for comparison, what assembling a SimulationResult per case
+and ``compute_metrics`` on it cost.
+
+``--cases N`` also runs the paper's N-case 10 s (lambda, k) map end to end (sqrt(N) x sqrt(N)
+grid over lambda 10..200, k 5..100; table, summary, heat maps and report) with ``--workers``,
+and with ``--dask`` the same on ``--dask local`` (two single-threaded worker processes),
+printing each wall time and the peak resident memory of the whole process tree (the command
+and every worker it started): RSS summed over the processes (shared pages counted once per
+process, an upper bound) and PSS (shared pages split between their processes).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import re
 import statistics
+import subprocess
+import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
-try:
-    import tomllib
-except ImportError:  # pragma: no cover
-    import tomli as tomllib
-
-from smc_mm.runner import prepare, run_case
-from smc_mm.scenario import load_scenario, scenario_from_dict
-from smc_mm.sweep import run_sweep
-from smc_mm.sweep.executors import DaskExecutor, Embedded, LocalWorkers
-
-MAP = Path(__file__).resolve().parents[1] / "examples" / "paper_gain_map.toml"
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+ROBOTS = {
+    "paper": EXAMPLES / "paper_gain_map.toml",
+    "tiago": EXAMPLES / "tiago_arc.toml",
+    "diff_drive": EXAMPLES / "paper_diffdrive_scurve.toml",
+}
+K_VALUES = 16  # k values of the marginal-cost grids (the lambda count sets the size)
 
 
-def scenario_with(n_cases: int, duration: float):
-    """The gain map restricted to its first ``n_cases`` cases (whole rows of k), at ``duration``."""
-    raw = tomllib.loads(MAP.read_text(encoding="utf-8"))
-    lam = load_scenario(MAP).sweep.grid[0]
-    rows = max(1, n_cases // 20)
-    raw["simulation"]["duration"] = duration
-    raw["metrics"]["transient"] = min(raw["metrics"]["transient"], duration / 2)
-    raw["sweep"]["lambda"] = list(lam.values[:rows])
-    raw["sweep"]["keep"] = []
-    return scenario_from_dict(raw, base_dir=MAP.parent, source=str(MAP))
+def sweep_text(robot: str, n_lambda: int, n_k: int, duration: float, keep="[]") -> str:
+    """The robot's example scenario at ``duration`` s with an n_lambda x n_k (lambda, k) grid."""
+    text = ROBOTS[robot].read_text(encoding="utf-8")
+    text = text[: text.index("[sweep]")] if "[sweep]" in text else text
+    text = re.sub(r"(?m)^duration = [0-9.]+", f"duration = {duration!r}", text)
+    text = re.sub(r"(?m)^transient = [0-9.]+", f"transient = {min(1.0, duration / 2)!r}", text)
+    return text + (
+        "\n[sweep]\n"
+        f"lambda = {{ linspace = [10.0, 200.0, {n_lambda}] }}\n"
+        f"k = {{ linspace = [5.0, 100.0, {n_k}] }}\n"
+        f"keep = {keep}\n"
+    )
 
 
-def timed(scenario, executor) -> float:
-    with tempfile.TemporaryDirectory() as tmp:
+def _memory_kb(pid: int) -> tuple[int, int]:
+    """(resident, proportional) set size [kB] of a process (PSS splits shared pages)."""
+    rss = pss = 0
+    try:
+        with open(f"/proc/{pid}/smaps_rollup", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Rss:"):
+                    rss = int(line.split()[1])
+                elif line.startswith("Pss:"):
+                    pss = int(line.split()[1])
+    except OSError:
+        pass
+    return rss, pss
+
+
+def _tree(root: int) -> list[int]:
+    """``root`` and all its descendants (from /proc/*/stat parent ids)."""
+    parent = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat", encoding="ascii", errors="replace") as fh:
+                    parent[int(d)] = int(fh.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                pass
+    out, todo = [], [root]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        todo += [c for c, pp in parent.items() if pp == p]
+    return out
+
+
+def run_cli(path: Path, out: Path, *args: str) -> tuple[float, float, float]:
+    """Run ``smc-mm sweep path --out out *args``; (wall [s], peak tree RSS, PSS [MB])."""
+    exe = str(Path(sys.executable).parent / "smc-mm")
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    t0 = time.perf_counter()
+    cmd = [exe, "sweep", str(path), "--out", str(out), "--quiet", *args]
+    proc = subprocess.Popen(
+        cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
+    peak = [0, 0]
+
+    def watch() -> None:
+        while proc.poll() is None:
+            sizes = [_memory_kb(p) for p in _tree(proc.pid)]
+            peak[0] = max(peak[0], sum(r for r, _ in sizes))
+            peak[1] = max(peak[1], sum(p for _, p in sizes))
+            time.sleep(0.2)
+
+    th = threading.Thread(target=watch, daemon=True)
+    th.start()
+    _, err = proc.communicate()
+    wall = time.perf_counter() - t0
+    th.join()
+    if proc.returncode != 0:
+        raise SystemExit(f"smc-mm sweep failed: {err.strip()}")
+    return wall, peak[0] / 1024, peak[1] / 1024
+
+
+def single_step_us(path: Path) -> float:
+    """One simulate() of the scenario's own case: median of 5, per control step [us]."""
+    from smc_mm.runner import prepare, run_case
+    from smc_mm.scenario import load_scenario
+
+    scenario = load_scenario(path)
+    p = prepare(scenario)
+    case = scenario.case_list()[0]
+    run_case(scenario, case, p)  # kernels compiled
+    times = []
+    for _ in range(5):
         t0 = time.perf_counter()
-        summary = run_sweep(
-            scenario, Path(tmp) / "out", executor=executor, figures=False, quiet=True
-        )
-        wall = time.perf_counter() - t0
-    assert summary["cases"] == scenario.sweep.n_cases
-    return wall
+        run_case(scenario, case, p)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) / (scenario.simulation.n_steps + 1) * 1e6
+
+
+def marginal(robot: str, args, tmp: Path) -> tuple[float, float, float, float]:
+    """(single us/step, marginal us/case-step, wall small, wall big) for ``robot``."""
+    steps = int(round(args.duration * 1000)) + 1
+    walls = {}
+    for n in (args.small, args.big):
+        path = tmp / f"{robot}_{n}.toml"
+        path.write_text(sweep_text(robot, n // K_VALUES, K_VALUES, args.duration), "utf-8")
+        walls[n], _, _ = run_cli(path, tmp / f"{robot}_{n}", "--workers", str(args.workers),
+                              "--no-figures", "--no-report")  # fmt: skip
+    single = single_step_us(tmp / f"{robot}_{args.small}.toml")
+    cost = (walls[args.big] - walls[args.small]) / ((args.big - args.small) * steps) * 1e6
+    return single, cost, walls[args.small], walls[args.big]
+
+
+def profile(tmp: Path, duration: float) -> None:
+    """Time the parts of one chunk of the paper map, in this process."""
+    from smc_mm import strict_json
+    from smc_mm.atomic import write_text_atomic
+    from smc_mm.batch import run_batch, simulate_batch
+    from smc_mm.batch_metrics import batch_metrics
+    from smc_mm.metrics import compute_metrics
+    from smc_mm.scenario import load_scenario
+    from smc_mm.sweep import engine
+    from smc_mm.sweep.cases import batch_case, chunk_cases
+    from smc_mm.sweep.run import payload_of
+    from smc_mm.sweep.store import spec_hash
+
+    path = tmp / "profile.toml"
+    path.write_text(sweep_text("paper", 20, 20, duration), "utf-8")
+    scenario = load_scenario(path)
+    spec = scenario.sweep
+    t0 = time.perf_counter()
+    ctx = engine.context_for(payload_of(scenario, spec_hash(scenario), None))
+    ctx.records(chunk_cases(spec, None, 0)[:2])  # kernels compiled (or loaded from the cache)
+    t_ctx = time.perf_counter() - t0
+    cases = chunk_cases(spec, None, 1)
+    p, sim = ctx.prepared, scenario.simulation
+    t0 = time.perf_counter()
+    batch = [batch_case(scenario, c, ctx.coordinates) for c in cases]
+    br = run_batch(p.plant, p.reference, p.actuators, sim, batch)
+    t_batch = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    metrics = batch_metrics(br, p.reference, scenario.transient, ctx.orientation)
+    t_metrics = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    records = [engine.record(ctx, c, engine.metrics_dict(*metrics[i])) for i, c in
+               enumerate(cases)]  # fmt: skip
+    t_records = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    data = strict_json.dumps({"chunk": 1, "records": records}) + "\n"
+    write_text_atomic(tmp / "chunk.json", data)
+    t_write = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulate_batch(p.plant, p.reference, p.actuators, sim, batch,
+                   collect=lambda i, r: compute_metrics(r, scenario.transient))  # fmt: skip
+    t_old = time.perf_counter() - t0 - br.run.loop_s
+    n = len(cases) * (sim.n_steps + 1)
+    print(f"\none chunk of {len(cases)} paper cases, {duration:g} s runs ({n} case-steps):")
+    rows = [
+        ("context: models, IK, kernels (once per process)", t_ctx),
+        ("lanes: batch cases, noise, initial states", t_batch - br.run.loop_s),
+        ("lockstep loop", br.run.loop_s),
+        ("metrics on the batch's arrays", t_metrics),
+        ("records (flattened per coordinate)", t_records),
+        ("chunk file (strict JSON, atomic write)", t_write),
+        ("[before] a SimulationResult per case + compute_metrics", t_old),
+    ]
+    for name, s in rows:
+        print(f"  {name:<56} {s:8.3f} s {s / n * 1e6:8.3f} us/case-step")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=10.0)
-    ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--cases", type=int, nargs="+", default=[100, 400])
+    ap.add_argument("--duration", type=float, default=2.0)
+    ap.add_argument("--small", type=int, default=64)
+    ap.add_argument("--big", type=int, default=512)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--robots", nargs="*", default=list(ROBOTS), choices=list(ROBOTS))
+    ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--cases", type=int, default=None)
+    ap.add_argument("--dask", action="store_true")
     args = ap.parse_args()
-
-    big = scenario_with(max(args.cases), args.duration)
-    n_big = big.sweep.n_cases
-    p = prepare(big)
-    case = big.case_list()[0]
-    singles = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        run_case(big, case, p)
-        singles.append(time.perf_counter() - t0)
-    single = statistics.median(singles)
-    print(f"paper gain map, {args.duration:g} s runs at 1 kHz, chunks of {big.sweep.chunk}")
-    print(f"one simulate() call: {single:.3f} s (median of 5)\n")
-    print(
-        f"{'executor':<26} {'cases':>6} {'wall [s]':>9} {'cases/s':>8} {'vs embedded':>12} "
-        f"{'vs simulate() loop':>19}"
-    )
-    timed(scenario_with(20, min(args.duration, 0.1)), Embedded())  # warm-up: imports, caches
-    rows = []
-    embedded_big = None
-    for n in sorted(args.cases):
-        s = scenario_with(n, args.duration)
-        wall = statistics.median(timed(s, Embedded()) for _ in range(args.repeat))
-        rows.append(("embedded", s.sweep.n_cases, wall))
-        if s.sweep.n_cases == n_big:
-            embedded_big = wall
-    for name, ex in (
-        (f"--workers {args.workers}", lambda: LocalWorkers(args.workers)),
-        ("--dask local (2 workers)", lambda: DaskExecutor("local")),
-    ):
-        wall = statistics.median(timed(big, ex()) for _ in range(args.repeat))
-        rows.append((name, n_big, wall))
-    for name, n, wall in rows:
-        ref = embedded_big if n == n_big else None
-        ratio = f"{wall / ref:.2f}" if ref else "-"
-        print(
-            f"{name:<26} {n:>6} {wall:>9.1f} {n / wall:>8.1f} {ratio:>12} "
-            f"{wall / (single * n):>19.2f}"
-        )
+    print(f"load average at start: {os.getloadavg()[0]:.2f}, {os.cpu_count()} cores")
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        if args.profile:
+            profile(tmp, args.duration)
+        if args.robots:
+            print(f"\n--workers {args.workers}, {args.duration:g} s runs, sizes {args.small} and "
+                  f"{args.big} cases:")  # fmt: skip
+            print(f"{'robot':<11} {'simulate [us/step]':>19} {'sweep [us/case-step]':>21} "
+                  f"{'ratio':>6} {'wall small/big [s]':>19} {'fixed [s]':>9}")  # fmt: skip
+        for robot in args.robots:
+            single, cost, ws, wb = marginal(robot, args, tmp)
+            fixed = ws - cost * 1e-6 * args.small * (round(args.duration * 1000) + 1)
+            print(f"{robot:<11} {single:>19.2f} {cost:>21.3f} {cost / single:>6.3f} "
+                  f"{ws:>9.1f}/{wb:<9.1f} {fixed:>9.1f}", flush=True)  # fmt: skip
+        if args.cases:
+            side = round(math.sqrt(args.cases))
+            path = tmp / "map.toml"
+            path.write_text(sweep_text("paper", side, side, 10.0, '["best", "worst"]'), "utf-8")
+            print(f"\nthe paper's {side * side}-case 10 s (lambda, k) map, end to end:")
+            runs = [("--workers", str(args.workers))] + ([("--dask", "local")] if args.dask else [])
+            walls = {}
+            for i, opt in enumerate(runs):
+                wall, rss, pss = run_cli(path, tmp / f"map{i}", *opt)
+                walls[opt[0]] = wall
+                print(f"  {' '.join(opt):<14} wall {wall:7.1f} s  peak resident {rss:5.0f} MB "
+                      f"(RSS summed over processes; PSS {pss:5.0f} MB)", flush=True)  # fmt: skip
+            if args.dask:
+                print(f"  --dask local / --workers: {walls['--dask'] / walls['--workers']:.3f}")
+    print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -240,7 +240,11 @@ class ActuatorLimits:
 
     def apply(self, tau: np.ndarray, speed: np.ndarray) -> np.ndarray:
         """Clip commanded torque to the envelope at the given speed."""
-        bound = self.envelope(speed)
+        return self.clip(tau, self.envelope(speed))
+
+    @staticmethod
+    def clip(tau: np.ndarray, bound: np.ndarray) -> np.ndarray:
+        """Torque clipped to a given envelope ``bound`` (from :meth:`envelope`): -bound..bound."""
         return np.minimum(np.maximum(tau, -bound), bound)
 
     def describe(self) -> dict:

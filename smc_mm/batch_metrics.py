@@ -91,7 +91,7 @@ def batch_metrics(br, reference, transient: float, orientation=None) -> dict[int
             if orientation is not None:
                 angle = orientation_angles(plant, orientation, flat, z_ref).reshape(b, L)
             limit = act.envelope(V)
-            applied = act.apply(TAU, V)
+            applied = act.clip(TAU, limit)  # act.apply(TAU, V), its envelope computed once
             acc.add(err, ee, applied, TAU, limit, V, z, angle)
         for i, fields in zip(idx, acc.finish()):
             out[i] = (fields, joints, coords)

@@ -15,16 +15,17 @@ What is kept between blocks, per lane and coordinate (the formulas are in
 - running maxima (errors, speed, load, limit excursion) and minima (saturation margin);
 - counts (saturated steps, samples beyond a URDF limit).
 
-Bits: every sum runs over time sample after sample, the order of numpy's ``axis=0``
-reduction, whatever the number of lanes and wherever the blocks are cut (a block's first row
-gets the running sum added before the block is reduced).  A single column, which numpy would
-reduce pairwise instead, is reduced beside a zero column.  So a lane gives the same bits alone
-(``compute_metrics``) and in any batch.
+Bits: one compiled kernel (:func:`_accumulate`, IEEE arithmetic, no fused multiply-add)
+folds the samples in time order, lane by lane, so a sum is
+:math:`((x_0 + x_1) + x_2) + \dots` whatever the number of lanes and wherever the blocks are
+cut: a lane gives the same bits alone (``compute_metrics``) and in any batch.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from ._jit import njit
 
 __all__ = ["LaneMetrics", "limits_of", "stalls_of"]
 
@@ -55,25 +56,90 @@ def stalls_of(actuators: dict, names) -> np.ndarray:
     return out
 
 
-def _running_sum(acc: np.ndarray | None, block: np.ndarray) -> np.ndarray:
-    """``acc + block[0] + block[1] + ...`` row after row (``block`` (b, ...) may be overwritten).
-
-    numpy reduces ``axis=0`` row after row only over a C-ordered block of two or more columns;
-    a fancy-indexed (F-ordered) block or a lone column it would reduce pairwise.
-    """
-    shape = block.shape[1:]
-    flat = np.ascontiguousarray(block).reshape(len(block), -1)  # C order: rows are samples
-    if acc is not None:
-        flat[0] += acc.reshape(-1)
-    if flat.shape[1] == 1:  # numpy reduces a lone column pairwise: keep it row after row
-        flat = np.concatenate([flat, np.zeros_like(flat)], axis=1)
-        return np.add.reduce(flat, axis=0)[:1].reshape(shape)
-    return np.add.reduce(flat, axis=0).reshape(shape)
+#: The running state of :class:`LaneMetrics`, in the order :func:`_accumulate` takes it.
+_STATE = (
+    "e_sq", "e_max", "effort_sq",  # (N, nv)
+    "ee_sq", "ee_max", "ang_sq", "ang_max",  # (N,)
+    "tv", "tv_steady", "load_max", "margin", "saturated", "effort_over", "speed_max",
+    "speed_over", "beyond_max", "outside", "prev",  # (N, n_arm)
+)  # fmt: skip
 
 
-def _max(acc, block):
-    m = np.max(block, axis=0)
-    return m if acc is None else np.maximum(acc, m)
+def _state(lanes: int, nv: int, na: int) -> tuple:
+    """Fresh running state: sums and counts 0, maxima -inf (speeds, excursions 0), minima inf."""
+    out = []
+    for name in _STATE:
+        shape = (
+            (lanes, nv) if name in _STATE[:3] else (lanes,) if name in _STATE[3:7] else (lanes, na)
+        )
+        fill = -np.inf if name in ("e_max", "ee_max", "ang_max", "load_max") else 0.0
+        out.append(np.full(shape, np.inf if name == "margin" else fill))
+    return tuple(out)
+
+
+def _up(m, x):
+    """max(m, x) that keeps a NaN, as numpy's maximum does."""
+    return x if (x > m or x != x) else m
+
+
+def _accumulate(k0, kw, arm, lower, upper, vlim, elim, err, ee, app, cmd, lim, v, z, ang,
+                e_sq, e_max, effort_sq, ee_sq, ee_max, ang_sq, ang_max, tv, tv_steady,
+                load_max, margin, saturated, effort_over, speed_max, speed_over, beyond_max,
+                outside, prev) -> None:  # fmt: skip
+    """Fold samples k0 .. k0 + b - 1 of every lane into the running state, sample by sample."""
+    b, lanes, nv = err.shape
+    for r in range(b):
+        k = k0 + r
+        inside = k >= kw
+        for i in range(lanes):
+            if inside:
+                for j in range(nv):
+                    e = abs(err[r, i, j])
+                    e_sq[i, j] += e * e
+                    e_max[i, j] = _up(e_max[i, j], e)
+                x = ee[r, i]
+                ee_sq[i] += x * x
+                ee_max[i] = _up(ee_max[i], x)
+                x = ang[r, i]
+                ang_sq[i] += x * x
+                ang_max[i] = _up(ang_max[i], x)
+            for j in range(nv):
+                x = app[r, i, j]
+                effort_sq[i, j] += x * x
+            for m in range(arm.size):
+                j = arm[m]
+                a = app[r, i, j]
+                if k > 0:
+                    jump = abs(a - prev[i, m])
+                    tv[i, m] += jump
+                    if k - 1 >= kw:
+                        tv_steady[i, m] += jump
+                prev[i, m] = a
+                load = abs(a)
+                load_max[i, m] = _up(load_max[i, m], load)
+                bound = lim[r, i, j]
+                ratio = load / bound if bound > 0 else 1.0
+                left = 1.0 - ratio
+                if left < margin[i, m] or left != left:
+                    margin[i, m] = left
+                if abs(cmd[r, i, j]) > bound:
+                    saturated[i, m] += 1.0
+                if load > elim[m]:
+                    effort_over[i, m] += 1.0
+                speed = abs(v[r, i, j])
+                speed_max[i, m] = _up(speed_max[i, m], speed)
+                if speed > vlim[m]:
+                    speed_over[i, m] += 1.0
+                pos = z[r, i, j]
+                below, above = lower[m] - pos, pos - upper[m]
+                beyond = _up(_up(below, above), 0.0)
+                beyond_max[i, m] = _up(beyond_max[i, m], beyond)
+                if beyond > 0:
+                    outside[i, m] += 1.0
+
+
+_up = njit(_up)
+_accumulate = njit(_accumulate)
 
 
 class LaneMetrics:
@@ -98,20 +164,7 @@ class LaneMetrics:
         self.lower, self.upper, self.vlim, self.elim = (np.asarray(x, float) for x in limits)
         self.oriented = oriented
         self.k = 0
-        self.prev = None  # the applied arm torques of the last sample seen
-        self.s = {}  # running sums, maxima, minima and counts by name
-
-    def _sum(self, key, block) -> None:
-        if len(block):
-            self.s[key] = _running_sum(self.s.get(key), block)
-
-    def _max(self, key, block) -> None:
-        if len(block):
-            self.s[key] = _max(self.s.get(key), block)
-
-    def _count(self, key, flags) -> None:
-        c = flags.sum(axis=0)
-        self.s[key] = c if key not in self.s else self.s[key] + c
+        self.s = None  # running sums, maxima, minima and counts (_STATE), built on first add
 
     def add(self, err, ee, applied, commanded, limit, v, z, angle=None) -> None:
         """Take the next block of b samples of every lane.
@@ -126,42 +179,15 @@ class LaneMetrics:
             z: Tracked coordinates (b, N, nv) [m or rad].
             angle: Orientation error (b, N) [rad] when ``oriented``.
         """
-        b, arm = len(ee), self.arm
-        k0 = self.k
+        b, lanes, nv = np.shape(err)
+        if self.s is None:
+            self.s = _state(lanes, nv, len(self.arm))
+        ang = np.zeros((b, lanes)) if angle is None else angle
+        args = (err, ee, applied, commanded, limit, v, z, ang)
+        args = tuple(np.ascontiguousarray(x, dtype=float) for x in args)
+        _accumulate(self.k, self.kw, self.arm, self.lower, self.upper, self.vlim, self.elim,
+                    *args, *self.s)  # fmt: skip
         self.k += b
-        w = max(self.kw - k0, 0)  # first row of the block inside the window
-        e = np.abs(err[w:])
-        self._max("e_max", e)
-        self._sum("e_sq", e**2)
-        self._max("ee_max", ee[w:])
-        self._sum("ee_sq", ee[w:] ** 2)
-        if self.oriented:
-            self._max("ang_max", angle[w:])
-            self._sum("ang_sq", angle[w:] ** 2)
-        self._sum("effort_sq", applied**2)
-        a = applied[:, :, arm]
-        x = a if self.prev is None else np.concatenate([self.prev[None], a])
-        first = k0 if self.prev is None else k0 - 1  # sample of x[0]
-        self.prev = a[-1].copy()
-        jump = np.abs(np.diff(x, axis=0))  # row j: samples first + j, first + j + 1
-        self._sum("tv", jump.copy())
-        self._sum("tv_steady", jump[max(self.kw - first, 0) :])
-        load = np.abs(a)
-        self._max("load_max", load)
-        lim = limit[:, :, arm]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(lim > 0, load / lim, 1.0)
-        m = np.min(1.0 - ratio, axis=0)
-        self.s["margin"] = m if "margin" not in self.s else np.minimum(self.s["margin"], m)
-        self._count("saturated", np.abs(commanded[:, :, arm]) > lim)
-        self._count("effort_over", load > self.elim)
-        speed = np.abs(v[:, :, arm])
-        self._max("speed_max", speed)
-        self._count("speed_over", speed > self.vlim)
-        pos = z[:, :, arm]
-        beyond = np.maximum(np.maximum(self.lower - pos, pos - self.upper), 0.0)
-        self._max("beyond_max", beyond)
-        self._count("outside", beyond > 0)
 
     def finish(self) -> list[dict]:
         """Per lane, the fields of :class:`~smc_mm.metrics.TrackingMetrics` (names excepted).
@@ -170,12 +196,12 @@ class LaneMetrics:
         """
         if self.k != self.n:
             raise ValueError(f"LaneMetrics took {self.k} of {self.n} samples")
-        s, t, n, kw = self.s, self.t, self.n, self.kw
+        s, t, n, kw = dict(zip(_STATE, self.s)), self.t, self.n, self.kw
         nw = n - kw
         na = len(self.arm)
         lanes = s["effort_sq"].shape[0]
         zero = np.zeros((lanes, na))
-        norm = np.where(np.isfinite(self.stall), self.stall, s.get("load_max", zero))
+        norm = np.where(np.isfinite(self.stall), self.stall, s["load_max"])
         norm = np.where(np.isfinite(self.stall) | (norm > 0), norm, 1.0)
         span = t[-1] - t[0]
         chat = s["tv"] / span / norm if n >= 2 else zero

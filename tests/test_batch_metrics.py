@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +21,6 @@ from smc_mm.actuators import PAPER_ARM_LIMITS, ActuatorLimits
 from smc_mm.batch import BatchCase, run_batch, simulate_batch
 from smc_mm.controllers import PDGains, SmcGains
 from smc_mm.errors import SimulationDivergedError
-from smc_mm.lane_metrics import _running_sum
 from smc_mm.metrics import TrackingMetrics, compute_metrics
 from smc_mm.reference import joint_reference
 from smc_mm.resources import packaged_urdf
@@ -32,6 +32,7 @@ from smc_mm.trajectories import CirclePath, StraightLinePath
 LINE = StraightLinePath(speed=0.1)
 CIRCLE = CirclePath(center=(0.85, 0.0, 0.3), radius=0.15, period=5.0)
 CONFIG = SimulationConfig(duration=0.3)
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TRANSIENT = 0.1
 
 
@@ -47,6 +48,9 @@ def same(a, b) -> bool:
 def check_batch(robot, ref, limits, cases, config=CONFIG, orientation=None, block=None):
     """Every good lane's batch metrics equal compute_metrics of its result: every key, bits."""
     results = simulate_batch(robot, ref, limits, config, cases)
+    for res in results:
+        if orientation is not None and not isinstance(res, Exception):
+            res.metadata["scenario"] = {"ik": {"orientation": orientation}}
     br = run_batch(robot, ref, limits, config, cases)
     got = bm.batch_metrics(br, ref, TRANSIENT, orientation)
     keys = [f.name for f in dataclasses.fields(TrackingMetrics) if f.name != "by_joint"]
@@ -111,6 +115,15 @@ def test_planar_batch_with_saturated_and_diverged_lanes(paper):
     assert max(saturated) > 0.1  # the (100, 100) lane really saturates
 
 
+@pytest.mark.parametrize("held", ["initial", [0.0, 0.0, 0.3]])
+def test_a_held_orientation_gives_the_same_orientation_errors(paper, held):
+    """With an [ik] orientation held, the orientation RMS and maximum agree too (and are > 0)."""
+    robot, ref, limits = paper
+    results = check_batch(robot, ref, limits, mixed_cases(robot.nv, robot.arm_v_index)[:3],
+                          orientation=held)  # fmt: skip
+    assert compute_metrics(results[0], TRANSIENT).orientation_max_error_rad > 0.01
+
+
 def test_block_cuts_do_not_move_a_bit(paper, monkeypatch):
     """Blocks of 7 samples (sums carried across 43 cuts) give the same bits as one block."""
     robot, ref, limits = paper
@@ -133,14 +146,25 @@ def test_diff_drive_batch():
     check_batch(robot, ref, arm_limits(robot), mixed_cases(robot.nv, robot.arm_v_index)[:4])
 
 
-def test_running_sum_adds_sample_after_sample():
-    """The running sum is ((acc + x0) + x1) + ..., for one column and for many."""
-    rng = np.random.default_rng(3)
-    for cols in (1, 2, 7):
-        x = rng.random((1001, cols))
-        acc = rng.random(cols)
-        want = acc.copy()
-        for row in x:
-            want = want + row
-        assert np.array_equal(_running_sum(acc, x.copy()), want)
-        assert np.array_equal(_running_sum(acc, np.asfortranarray(x)), want)
+def test_diff_drive_sweep_rows_equal_compute_metrics_of_their_cases(tmp_path):
+    """A diff-drive sweep's rows (wheels among the actuated joints) equal compute_metrics."""
+    from smc_mm.scenario import load_scenario
+    from smc_mm.sweep.cases import sweep_cases
+    from smc_mm.sweep.engine import SweepContext, metric_columns, record, run_full
+
+    text = (EXAMPLES / "paper_diffdrive_scurve.toml").read_text(encoding="utf-8")
+    text = text.replace("duration = 10.0", "duration = 0.3").replace(
+        "transient = 1.0", "transient = 0.1"
+    )
+    path = tmp_path / "dd.toml"
+    path.write_text(text + "\n[sweep]\nlambda = [20.0, 50.0]\nk = [10.0, 100.0]\n", "utf-8")
+    scenario = load_scenario(path)
+    ctx = SweepContext(scenario, None)
+    assert "wheel_left_joint" in ctx.joints
+    cases = sweep_cases(scenario.sweep, None)
+    rows = ctx.records(cases)
+    columns = metric_columns(ctx.coordinates, ctx.joints)
+    for row, (case, outcome) in zip(rows, run_full(ctx, range(len(cases)))):
+        want = record(ctx, case, outcome)
+        assert sorted(row) == sorted(want) and set(columns) <= set(row)
+        assert all(same(row[k], want[k]) for k in want), case.id

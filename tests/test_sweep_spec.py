@@ -268,3 +268,26 @@ def test_an_unknown_coordinate_is_named_with_the_valid_ones(tmp_path, text, mess
     names = ["base_x", "base_y", "base_yaw", "joint_1", "joint_2"]
     with pytest.raises(ConfigError, match=message):
         check_parameters(scenario, scenario.sweep, names, ["joint_1", "joint_2"])
+
+
+@pytest.mark.parametrize("duration", [0.2, 2.0, 10.0, 60.0, 200.0])
+def test_default_chunk_is_the_most_lanes_whose_histories_fit_the_budget(tmp_path, duration):
+    """No sweep.chunk: B lanes of 24 floats per sample fit 128 MiB, B + 1 do not (8 <= B <= 128)."""
+    from smc_mm.scenario.sweep import CHUNK_BYTES, LANE_FLOATS, MAX_CHUNK, MIN_CHUNK
+
+    text = paper_body(duration) + TINY_SWEEP.replace("chunk = 3\n", "")
+    spec = load_scenario(write(tmp_path, text)).sweep
+    n = round(duration * 1000) + 1
+    lane = 8 * LANE_FLOATS * n
+    b = spec.chunk
+    assert MIN_CHUNK <= b <= MAX_CHUNK
+    assert b * lane <= CHUNK_BYTES or b == MIN_CHUNK
+    assert (b + 1) * lane > CHUNK_BYTES or b == MAX_CHUNK
+    if duration == 10.0:
+        assert b == 69  # the paper's 10 s map: 69 lanes, 116 MB of histories
+
+
+def test_an_explicit_chunk_is_kept(tmp_path):
+    """sweep.chunk given: used as is, whatever the run length."""
+    spec = load_scenario(write(tmp_path, paper_body(10.0) + TINY_SWEEP)).sweep
+    assert spec.chunk == 3

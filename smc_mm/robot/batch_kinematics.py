@@ -36,7 +36,18 @@ def _axis(joint, name: str, prefix: str) -> np.ndarray | None:
 
 
 def _rotate(x: np.ndarray, axis: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Rotate points x (N, 3) about a unit axis by angles with cosines c and sines s (N,)."""
+    r"""Rotate points x (N, 3) about a unit axis by angles with cosines c and sines s (N,).
+
+    About z (a planar base, most arms' first joints) the rotation is the plane one,
+    :math:`(c x - s y,\; s x + c y,\; z)`, with no cross product or matrix product.
+    """
+    if axis[0] == 0.0 and axis[1] == 0.0 and axis[2] == 1.0:
+        x0, x1 = x[:, 0], x[:, 1]
+        y = np.empty_like(x)
+        y[:, 0] = c * x0 - s * x1
+        y[:, 1] = s * x0 + c * x1
+        y[:, 2] = x[:, 2]
+        return y
     cross = np.cross(axis, x)
     dot = x @ axis
     return c[:, None] * x + s[:, None] * cross + ((1.0 - c) * dot)[:, None] * axis
@@ -75,6 +86,9 @@ def batch_frame_positions(model, frame_id: int, Q: np.ndarray) -> np.ndarray | N
         if x is None:
             return None
         placement = model.jointPlacements[j]
-        x = x @ np.ascontiguousarray(placement.rotation).T + np.array(placement.translation)
+        R = np.asarray(placement.rotation)
+        if not np.array_equal(R, np.eye(3)):  # a joint frame turned from its parent's
+            x = x @ np.ascontiguousarray(R).T
+        x = x + np.array(placement.translation)
         j = model.parents[j]
     return x

@@ -165,7 +165,7 @@ def scenario_from_dict(
     disturbance = read_disturbance(top.sub("disturbance"))
     noise = read_noise(top.sub("noise"))
     cases = read_cases(top, controller)
-    sweep = read_sweep(top.sub("sweep"))
+    sweep = read_sweep(top.sub("sweep"), n_samples=simulation.n_steps + 1)
     payload = read_payload(top.sub("payload"), simulation)
     compare = read_compare(top.sub("compare"))
     top.finish()

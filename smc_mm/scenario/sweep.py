@@ -11,7 +11,8 @@ below names a parameter and says how it varies:
   ``{ normal = [mu, sigma] }``, ``{ loguniform = [a, b] }`` (:math:`\exp U(\ln a, \ln b)`).
 
 Options: ``samples`` (Monte Carlo draws per grid point, default 1), ``seed`` (of the draws),
-``chunk`` (cases per result chunk, default 32), ``keep`` (cases whose full time series are
+``chunk`` (cases per result chunk, default :func:`default_chunk` of the run length: the
+lanes of one lockstep batch), ``keep`` (cases whose full time series are
 kept: ``"best"``, ``"worst"`` by end-effector RMS, or case ids; default best and worst).
 
 The cases are the product grid x draws, in a fixed order: the grid axes in the order they
@@ -59,8 +60,33 @@ __all__ = [
     "Draw",
     "GridAxis",
     "SweepSpec",
+    "default_chunk",
     "read_sweep",
 ]
+
+#: Most lanes of a default chunk: past ~100 lanes a lockstep step's fixed costs (a few
+#: Python and Pinocchio calls) are spread thin and more lanes buy little speed.
+MAX_CHUNK = 128
+#: Fewest lanes of a default chunk (a long run still batches).
+MIN_CHUNK = 8
+#: Bytes a default chunk's histories may hold, per worker process [B].
+CHUNK_BYTES = 128 * 2**20
+#: Floats one lane's histories hold per sample: q (nq), v, tau, s (nv each) and the law's
+#: state, 21-24 on the paper robot (nq = 6, nv = 5); a larger robot holds proportionally more.
+LANE_FLOATS = 24
+
+
+def default_chunk(n_samples: int) -> int:
+    r"""Cases per chunk when ``[sweep]`` gives no ``chunk``: lanes per batch within a memory budget.
+
+    :math:`B = \min(128, \max(8, \lfloor 128\,\mathrm{MiB} / (8 \cdot 24\, n) \rfloor))` for
+    runs of :math:`n` samples: 69 lanes (116 MB of histories) for the paper's 10 s at 1 kHz,
+    128 for runs up to 5.4 s, 8 from 87 s on.  Past about 64 lanes a lane costs about the
+    same, so the budget keeps two workers and the sweep's own process under 1 GB resident
+    for the paper's 10 s map.
+    """
+    lanes = CHUNK_BYTES // (8 * LANE_FLOATS * max(1, int(n_samples)))
+    return int(max(MIN_CHUNK, min(MAX_CHUNK, lanes)))
 
 
 def _law_keys(strings: bool = False) -> set[str]:
@@ -176,7 +202,7 @@ class SweepSpec:
     draws: tuple[Draw, ...] = ()
     samples: int = 1
     seed: int | None = None
-    chunk: int = 32
+    chunk: int = MAX_CHUNK
     keep: tuple[str, ...] = ("best", "worst")
 
     @property
@@ -314,12 +340,15 @@ def _read_values(where: str, name: str, value) -> GridAxis | Draw:
     )
 
 
-def read_sweep(tab: Table, extra_names: tuple[str, ...] = ()) -> SweepSpec | None:
+def read_sweep(
+    tab: Table, extra_names: tuple[str, ...] = (), n_samples: int | None = None
+) -> SweepSpec | None:
     """The ``[sweep]`` section (``None`` when the scenario has none).
 
     Args:
         tab: The section.
         extra_names: Further dotted parameter prefixes accepted (e.g. ``"disturbance."``).
+        n_samples: Samples per run (sets the default ``chunk``, :func:`default_chunk`).
 
     Raises:
         ConfigError: an unknown parameter (the message lists the valid ones), an empty grid,
@@ -331,7 +360,7 @@ def read_sweep(tab: Table, extra_names: tuple[str, ...] = ()) -> SweepSpec | Non
     where = tab.source
     samples = tab.get("samples", int, 1)
     seed = tab.get("seed", int, None)
-    chunk = tab.get("chunk", int, 32)
+    chunk = tab.get("chunk", int, default_chunk(n_samples) if n_samples else MAX_CHUNK)
     keep = tab.get("keep", list, ["best", "worst"])
     if samples < 1:
         raise ConfigError(f"{where}: sweep.samples must be an integer >= 1, got {samples!r}")

@@ -70,9 +70,10 @@ class SweepContext:
 
     @property
     def joints(self) -> list[str]:
-        """Arm joint names (those the per-joint metrics use)."""
-        names = self.coordinates
-        return [names[i] for i in self.prepared.plant.arm_v_index]
+        """Actuated joint names (those the per-joint metrics use: a diff drive's wheels too)."""
+        names, plant = self.coordinates, self.prepared.plant
+        index = plant.actuated_v_index if plant.rolling is not None else plant.arm_v_index
+        return [names[i] for i in index]
 
     @property
     def orientation(self):
