@@ -199,10 +199,15 @@ def profile(tmp: Path, duration: float) -> None:
     data = strict_json.dumps({"chunk": 1, "records": records}) + "\n"
     write_text_atomic(tmp / "chunk.json", data)
     t_write = time.perf_counter() - t0
+    loops = []
+
+    def old(i, r):
+        loops.append(r.metadata["timing"]["batch_loop_s"])
+        return compute_metrics(r, scenario.transient)
+
     t0 = time.perf_counter()
-    simulate_batch(p.plant, p.reference, p.actuators, sim, batch,
-                   collect=lambda i, r: compute_metrics(r, scenario.transient))  # fmt: skip
-    t_old = time.perf_counter() - t0 - br.run.loop_s
+    simulate_batch(p.plant, p.reference, p.actuators, sim, batch, collect=old)
+    t_old = time.perf_counter() - t0 - loops[0]  # its own loop left out
     n = len(cases) * (sim.n_steps + 1)
     print(f"\none chunk of {len(cases)} paper cases, {duration:g} s runs ({n} case-steps):")
     rows = [
@@ -212,7 +217,7 @@ def profile(tmp: Path, duration: float) -> None:
         ("metrics on the batch's arrays", t_metrics),
         ("records (flattened per coordinate)", t_records),
         ("chunk file (strict JSON, atomic write)", t_write),
-        ("[before] a SimulationResult per case + compute_metrics", t_old),
+        ("[before] lanes + a SimulationResult per case + metrics", t_old),
     ]
     for name, s in rows:
         print(f"  {name:<56} {s:8.3f} s {s / n * 1e6:8.3f} us/case-step")
