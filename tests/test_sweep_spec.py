@@ -275,7 +275,9 @@ def test_default_chunk_is_the_most_lanes_whose_histories_fit_the_budget(tmp_path
     """No sweep.chunk: B lanes of 24 floats per sample fit 128 MiB, B + 1 do not (8 <= B <= 128)."""
     from smc_mm.scenario.sweep import CHUNK_BYTES, LANE_FLOATS, MAX_CHUNK, MIN_CHUNK
 
-    text = paper_body(duration) + TINY_SWEEP.replace("chunk = 3\n", "")
+    big = "[sweep]\nlambda = { linspace = [10.0, 200.0, 100] }\n"
+    big += "k = { linspace = [5.0, 100.0, 100] }\n"
+    text = paper_body(duration) + big
     spec = load_scenario(write(tmp_path, text)).sweep
     n = round(duration * 1000) + 1
     lane = 8 * LANE_FLOATS * n
@@ -285,6 +287,15 @@ def test_default_chunk_is_the_most_lanes_whose_histories_fit_the_budget(tmp_path
     assert (b + 1) * lane > CHUNK_BYTES or b == MAX_CHUNK
     if duration == 10.0:
         assert b == 69  # the paper's 10 s map: 69 lanes, 116 MB of histories
+
+
+@pytest.mark.parametrize(("cases", "chunk"), [(12, 8), (64, 8), (512, 32), (2048, 128)])
+def test_a_small_sweep_is_cut_into_at_least_16_chunks(tmp_path, cases, chunk):
+    """No sweep.chunk on a 2 s run: at least 16 chunks where that leaves 8 cases each."""
+    text = paper_body(2.0) + f"[sweep]\nlambda = {{ linspace = [10.0, 200.0, {cases}] }}\n"
+    spec = load_scenario(write(tmp_path, text)).sweep
+    assert spec.chunk == chunk
+    assert -(-cases // chunk) >= 16 or chunk == 8
 
 
 def test_an_explicit_chunk_is_kept(tmp_path):

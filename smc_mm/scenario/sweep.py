@@ -69,6 +69,9 @@ __all__ = [
 MAX_CHUNK = 128
 #: Fewest lanes of a default chunk (a long run still batches).
 MIN_CHUNK = 8
+#: Chunks a default chunk size leaves at least (cases allowing): parallel workers get several
+#: chunks each, so one that starts late or draws slow cases does not hold the others up.
+MIN_CHUNKS = 16
 #: Bytes a default chunk's histories may hold, per worker process [B].
 CHUNK_BYTES = 128 * 2**20
 #: Floats one lane's histories hold per sample: q (nq), v, tau, s (nv each) and the law's
@@ -76,16 +79,19 @@ CHUNK_BYTES = 128 * 2**20
 LANE_FLOATS = 24
 
 
-def default_chunk(n_samples: int) -> int:
+def default_chunk(n_samples: int, n_cases: int | None = None) -> int:
     r"""Cases per chunk when ``[sweep]`` gives no ``chunk``: lanes per batch within a memory budget.
 
     :math:`B = \min(128, \max(8, \lfloor 128\,\mathrm{MiB} / (8 \cdot 24\, n) \rfloor))` for
     runs of :math:`n` samples: 69 lanes (116 MB of histories) for the paper's 10 s at 1 kHz,
     128 for runs up to 5.4 s, 8 from 87 s on.  Past about 64 lanes a lane costs about the
     same, so the budget keeps two workers and the sweep's own process under 1 GB resident
-    for the paper's 10 s map.
+    for the paper's 10 s map.  A sweep of ``n_cases`` cases is cut into at least
+    :data:`MIN_CHUNKS` chunks where that leaves :data:`MIN_CHUNK` lanes each (512 cases: 32).
     """
     lanes = CHUNK_BYTES // (8 * LANE_FLOATS * max(1, int(n_samples)))
+    if n_cases:
+        lanes = min(lanes, -(-int(n_cases) // MIN_CHUNKS))
     return int(max(MIN_CHUNK, min(MAX_CHUNK, lanes)))
 
 
@@ -360,11 +366,11 @@ def read_sweep(
     where = tab.source
     samples = tab.get("samples", int, 1)
     seed = tab.get("seed", int, None)
-    chunk = tab.get("chunk", int, default_chunk(n_samples) if n_samples else MAX_CHUNK)
+    chunk = tab.get("chunk", int, None)
     keep = tab.get("keep", list, ["best", "worst"])
     if samples < 1:
         raise ConfigError(f"{where}: sweep.samples must be an integer >= 1, got {samples!r}")
-    if chunk < 1:
+    if chunk is not None and chunk < 1:
         raise ConfigError(f"{where}: sweep.chunk must be an integer >= 1, got {chunk!r}")
     if seed is not None and seed < 0:
         raise ConfigError(f"{where}: sweep.seed must be an integer >= 0, got {seed!r}")
@@ -393,6 +399,8 @@ def read_sweep(
         )
     tab.finish()
     n_cases = math.prod(len(a.values) for a in grid) * samples
+    if chunk is None:
+        chunk = default_chunk(n_samples, n_cases) if n_samples else MAX_CHUNK
     n_params = len(grid) + len(draws)
     check_fits(
         f"{where}: [sweep] of {n_cases} cases ({' x '.join(a.name for a in grid) or 'no grid'}"
