@@ -147,6 +147,31 @@ def test_median_run_reproduces_its_draw_metrics(league):
     assert ok["median_draw"]["draw"] == k and "compare_traces.png" in ok["files"]
 
 
+def test_report_holds_the_league_and_each_median_run(league):
+    """report.html: one league row per controller with its means and intervals (as league.csv,
+    4 significant digits), and a case per controller whose median-draw run did not fail."""
+    import re
+
+    doc, out = league
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert "report.html" in doc["files"]
+    body = re.search(r'<table class="data sortable" id="league-table">(.*?)</table>', page, re.S)
+    assert body is not None
+    rows = re.findall(r"<tr>(.*?)</tr>", body.group(1).split("<tbody>")[1], re.S)
+    cells = [re.findall(r"<td[^>]*>(.*?)</td>", r) for r in rows]
+    table = pd.read_csv(out / "league.csv")
+    assert [c[0] for c in cells] == list(table["controller"])
+    for c, (_, row) in zip(cells, table.iterrows()):
+        assert c[3:6] == [f"{row[k]:.4g}" for k in ("ee_rms_m_mean", "ee_rms_m_lo", "ee_rms_m_hi")]
+        assert c[-3] == f"{row['failure_rate']:.4g}"
+    failed = {
+        c["name"] for c, r in zip(CONTROLLERS, range(3)) if not (out / "median" / str(r)).is_dir()
+    }
+    for c in CONTROLLERS:
+        label = f"{c['name']} ({c['law']}), median draw"
+        assert (label in page) == (c["name"] not in failed), label
+
+
 def test_draw_metrics_of_a_failed_draw_are_nan():
     m = draw_metrics({"status": "diverged"}, ["joint_1"], 1.0)
     assert all(math.isnan(v) for v in m.values())

@@ -209,3 +209,35 @@ def test_follow_the_base_moves_the_camera_with_it(page):
     page.uncheck("#follow")
     # world x is the camera parent's local x (meshcat's "rotated" frame: x, z, -y)
     assert np.allclose(np.subtract(after, before), 0.08, atol=0.01)
+
+
+def test_compare_report_loads_offline_and_its_league_sorts(tmp_path):
+    """A compare report (league section, no sweep data): no error offline; a header sorts."""
+    from smc_mm.compare.report import league_section
+    from smc_mm.compare.stats import METRICS
+    from smc_mm.metrics import compute_metrics
+    from smc_mm.report_html import ReportCase, write_html_report
+
+    r = synthetic_result(duration=0.5, dt=0.05)
+    cases = [ReportCase(n, r, compute_metrics(r, 0.1).to_dict() | {"label": n}) for n in "ab"]
+    league = []
+    for i, (name, rate) in enumerate((("a", 0.4), ("b", 0.1))):
+        row = {"controller": name, "law": "smc", "failed": i, "failure_rate": rate,
+               "failure_rate_lo": 0.0, "failure_rate_hi": 1.0}  # fmt: skip
+        for k in METRICS:
+            row |= {f"{k}_mean": 1.0 + i, f"{k}_lo": 0.5, f"{k}_hi": 2.5}
+        league.append(row)
+    section = league_section(league, 0.95, 5, {"draw": 2, "params": {"mass_scale": 1.1}})
+    path = write_html_report(tmp_path / "report.html", cases, title="compare", sweep=section)
+    with browser_page() as page:
+        errors = []
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else 0)
+        page.context.set_offline(True)
+        page.goto(path.as_uri())
+        page.wait_for_function("() => window.smcReport && window.smcReport.ready", timeout=120_000)
+        names = "() => [...document.querySelectorAll('#league-table tbody tr')]" \
+            ".map(r => r.cells[0].textContent)"  # fmt: skip
+        assert page.evaluate(names) == ["a", "b"]
+        page.click("#league-table th:nth-last-child(3)")  # failure rate: ascending
+        assert page.evaluate(names) == ["b", "a"]
+        assert page.js_errors == [] and errors == []

@@ -32,6 +32,7 @@ def add_compare_parser(sub) -> None:
     )
     add_executor_options(c)
     c.add_argument("--no-figures", action="store_true", help="do not write figures")
+    c.add_argument("--no-report", action="store_true", help="do not write report.html")
     c.add_argument("--quiet", action="store_true", help="no progress output")
     c.set_defaults(func=_cmd_compare)
 
@@ -49,6 +50,7 @@ def _cmd_compare(args) -> int:
         args.out,
         executor=executor,
         figures=not args.no_figures,
+        report=not args.no_report,
         stream=None if args.quiet else sys.stderr,
     )
     c = doc["confidence"]

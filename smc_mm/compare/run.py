@@ -26,6 +26,7 @@ Output folder (one transaction, :class:`~smc_mm.output_dir.OutputFolder`)::
     OUT/compare_metrics.png           box plots of each metric per controller
     OUT/compare_traces.png            torque and sliding variable of each law, median draw
     OUT/median/<i>/result.npz         the median draw's run of controller i
+    OUT/report.html                   the league and each median-draw run (:mod:`.report`)
 """
 
 from __future__ import annotations
@@ -118,7 +119,9 @@ def median_draw(ee: np.ndarray) -> int:
     return int(order[(len(order) - 1) // 2])
 
 
-def run_compare(scenario: Scenario, out: Path, *, executor=None, figures=True, stream=None):
+def run_compare(
+    scenario: Scenario, out: Path, *, executor=None, figures=True, stream=None, report=True
+):
     """Run the comparison of ``scenario`` into ``out``; returns the ``compare.json`` document.
 
     Raises:
@@ -231,6 +234,13 @@ def run_compare(scenario: Scenario, out: Path, *, executor=None, figures=True, s
 
             names = [c.name for c in spec.controllers]
             files += save_compare_figures(pd.DataFrame(draws), names, traces, median, tmp)
+        if report:
+            from .report import write_compare_report
+
+            names = [c.name for c in spec.controllers]
+            files.append(
+                write_compare_report(tmp / "report.html", scenario, doc, names, traces).name
+            )
         doc["files"] = files + ["compare.json"]
         write_text_atomic(tmp / "compare.json", strict_json.dumps(doc, indent=2) + "\n")
     return doc
