@@ -102,3 +102,24 @@ def test_figures_draw_from_a_table():
     import matplotlib.pyplot as plt
 
     plt.close("all")
+
+
+def test_grid_map_is_the_median_of_each_cells_finite_values():
+    """Per cell, np.median of its cases' finite values (odd and even counts, NaN cases, cases
+    off the grid, empty cells NaN), against the definition evaluated cell by cell."""
+    rng = np.random.default_rng(7)
+    xs, ys = np.array([10.0, 20.0, 50.0, 70.0]), np.array([1.0, 5.0, 9.0])
+    n = 300
+    px, py = rng.choice(xs[:3], n), rng.choice(ys, n)  # x = 70 stays empty
+    px[:4] = 99.0  # off the grid
+    v = rng.standard_normal(n)
+    v[rng.random(n) < 0.2] = np.nan
+    want = np.full((3, 4), np.nan)
+    for r, y in enumerate(ys):
+        for c, x in enumerate(xs):
+            sel = v[(px == x) & (py == y)]
+            sel = sel[np.isfinite(sel)]
+            if len(sel):
+                want[r, c] = np.median(sel)
+    got = grid_map({"x": px, "y": py}, v, xs, ys)
+    assert np.array_equal(got, want, equal_nan=True) and np.isnan(got[:, 3]).all()

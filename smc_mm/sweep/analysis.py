@@ -92,10 +92,21 @@ def grid_map(params: dict, values, xs, ys) -> np.ndarray:
     py = np.asarray(params["y"], dtype=float)
     v = np.asarray(values, dtype=float)
     out = np.full((len(ys), len(xs)), np.nan)
-    for r, yv in enumerate(ys):
-        for c, xv in enumerate(xs):
-            sel = v[(px == xv) & (py == yv)]
-            sel = sel[np.isfinite(sel)]
-            if len(sel):
-                out[r, c] = np.median(sel)
+    col = {float(x): c for c, x in reversed(list(enumerate(xs)))}  # first index of a value
+    row = {float(y): r for r, y in reversed(list(enumerate(ys)))}
+    cell = np.array(
+        [row.get(b, -1) * len(xs) + col.get(a, -1) if a in col and b in row else -1
+         for a, b in zip(px.tolist(), py.tolist())], dtype=np.int64,
+    )  # fmt: skip
+    ok = (cell >= 0) & np.isfinite(v)
+    cell, v = cell[ok], v[ok]
+    order = np.lexsort((v, cell))  # by cell, then by value: each cell's values sorted
+    cell, v = cell[order], v[order]
+    starts = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]]) if len(cell) else cell
+    ends = np.r_[starts[1:], len(cell)]
+    m = ends - starts
+    lo, hi = v[starts + (m - 1) // 2], v[starts + m // 2]
+    # np.median of the sorted values: the middle one, or the mean of the two middle ones
+    med = np.where(m % 2 == 1, lo, (lo + hi) / 2)
+    out.flat[cell[starts]] = med
     return out
