@@ -257,25 +257,29 @@ class SweepStore:
 
     def problem(self, chunk: int, cases, rules: RecordRules) -> str | None:
         """Why chunk ``chunk``'s file cannot be trusted (None when it can; "missing")."""
+        return self._read(chunk, cases, rules)[0]
+
+    def _read(self, chunk: int, cases, rules: RecordRules) -> tuple[str | None, dict | None]:
+        """(why the chunk cannot be trusted or None, its decoded document when it can)."""
         try:
             data = self.chunk_path(chunk).read_bytes()
         except FileNotFoundError:
-            return "missing"
+            return "missing", None
         except OSError as exc:
-            return f"unreadable ({exc.strerror})"
+            return f"unreadable ({exc.strerror})", None
         try:
             doc = strict_json.decode_numbers(json.loads(data))  # null -> NaN, "inf" -> inf
         except ValueError:
-            return "not JSON"
+            return "not JSON", None
         why = chunk_problem(doc, chunk, cases, rules)
         if why is not None:
-            return why
+            return why, None
         want = self.marker["sums"][chunk] if self.marker is not None else None
         if want is None:
-            return "not in the marker (the sweep stopped while writing it)"
+            return "not in the marker (the sweep stopped while writing it)", None
         if hashlib.sha256(data).hexdigest() != want:
-            return "changed since it was written (its SHA-256 is not the marker's)"
-        return None
+            return "changed since it was written (its SHA-256 is not the marker's)", None
+        return None, doc
 
     def missing(self, sizes: list[int], cases_of: Callable, rules: RecordRules, notes) -> list:
         """Chunks to (re-)run: absent or untrusted ones (the latter removed, with a note).
@@ -308,13 +312,12 @@ class SweepStore:
         """
         out = []
         for c in range(len(sizes)):
-            why = self.problem(c, cases_of(c), rules)
+            why, doc = self._read(c, cases_of(c), rules)  # the bytes verified are those used
             if why is not None:
                 raise ResultFileError(
                     f"chunk {c} of {self.work} ({why}); run the same command again to re-run it"
                 )
-            doc = json.loads(self.chunk_path(c).read_bytes())
-            out += strict_json.decode_numbers(doc)["records"]
+            out += doc["records"]
         return out
 
     def copy_into(self, folder: Path, n_chunks: int) -> None:
