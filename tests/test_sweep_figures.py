@@ -174,3 +174,23 @@ def test_a_crowded_front_keeps_its_labels_apart():
     labels = [t for t in fig.axes[0].texts if t.get_gid() == "pareto_label"]
     assert 1 <= len(labels) <= 12
     assert not text_overlaps(fig) and not texts_outside(fig)
+
+
+def test_label_obstacle_check_agrees_with_matplotlibs_bbox_overlaps():
+    """The vectorised obstacle test decides as Bbox.overlaps does, on seeded random boxes."""
+    from matplotlib.transforms import Bbox
+
+    from smc_mm.plotting.sweep import _overlaps
+
+    rng = np.random.default_rng(1)
+    hits = 0
+    for _ in range(2000):
+        a = rng.uniform(0, 10, 2)
+        box = Bbox([a, a + rng.uniform(0.1, 3, 2)])
+        c = rng.uniform(0, 10, (5, 2))
+        d = c + rng.uniform(0.1, 3, (5, 2))
+        want = any(box.overlaps(Bbox([ci, di])) for ci, di in zip(c, d))
+        assert _overlaps(box, np.hstack([c, d])) == want
+        hits += want
+    assert 200 < hits < 1800  # both answers were tried
+    assert not _overlaps(box, np.empty((0, 4)))

@@ -182,17 +182,27 @@ _OFFSETS = (
 )
 
 
-def _obstacles(ax, x, y, order, renderer) -> list:
-    """Canvas boxes a label must not cover: every point's marker and the front's line."""
-    from matplotlib.transforms import Bbox
+def _obstacles(ax, x, y, order, renderer) -> np.ndarray:
+    """Canvas boxes (k, 4), as (x0, y0, x1, y1), a label must not cover.
 
+    Every point's marker and the front's line.
+    """
     pts = ax.transData.transform(np.column_stack([x, y])[np.isfinite(x) & np.isfinite(y)])
     line = ax.transData.transform(np.column_stack([x[order], y[order]]))
     for a, b in zip(line[:-1], line[1:]):  # the segments, sampled every 3 px
         n = max(2, int(np.hypot(*(b - a)) // 3))
         pts = np.vstack([pts, a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)])
     r = 3.5 * renderer.points_to_pixels(1.0)  # about a marker's radius
-    return [Bbox([[px - r, py - r], [px + r, py + r]]) for px, py in pts]
+    return np.hstack([pts - r, pts + r])
+
+
+def _overlaps(box, boxes: np.ndarray) -> bool:
+    """Whether ``box`` overlaps any of ``boxes`` (k, 4), as ``Bbox.overlaps`` decides it."""
+    if not len(boxes):
+        return False
+    x0, y0, x1, y1 = box.extents
+    return bool(np.any(~((boxes[:, 2] < x0) | (boxes[:, 0] > x1)
+                         | (boxes[:, 3] < y0) | (boxes[:, 1] > y1))))  # fmt: skip
 
 
 def _place_labels(ax, points, labels, obstacles=()) -> int:
@@ -205,13 +215,15 @@ def _place_labels(ax, points, labels, obstacles=()) -> int:
         ax: The axes.
         points: ``(x, y)`` in data coordinates per label.
         labels: The texts.
-        obstacles: A function of the renderer returning the canvas boxes to keep clear.
+        obstacles: A function of the renderer returning the canvas boxes to keep clear,
+            (k, 4) as (x0, y0, x1, y1) (checked at once: a 10^4-case front has 10^4 points).
     """
     fig = ax.figure
     fig.draw_without_rendering()  # the final layout, so the text sizes on the canvas are known
     renderer = fig.canvas.get_renderer()
     frame = ax.get_window_extent(renderer)
-    blocked = list(obstacles(renderer)) if callable(obstacles) else list(obstacles)
+    blocked = np.asarray(obstacles(renderer) if callable(obstacles) else obstacles, float)
+    blocked = blocked.reshape(-1, 4)
     taken = []
     placed = 0
     for (x, y), label in zip(points, labels):
@@ -225,7 +237,7 @@ def _place_labels(ax, points, labels, obstacles=()) -> int:
                 box.x0 >= frame.x0 and box.x1 <= frame.x1
                 and box.y0 >= frame.y0 and box.y1 <= frame.y1
             )  # fmt: skip
-            if inside and not any(box.overlaps(other) for other in taken + blocked):
+            if inside and not any(box.overlaps(o) for o in taken) and not _overlaps(box, blocked):
                 taken.append(box)
                 placed += 1
                 break
