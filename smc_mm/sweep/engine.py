@@ -81,12 +81,10 @@ class SweepContext:
         held = (self.scenario.describe().get("ik") or {}).get("orientation", "none")
         return None if held in (None, "none") else held
 
-    def records(self, cases: list[SweepCase]) -> list[dict]:
-        """The flat record of every case, simulated as one batch.
+    def _batch(self, cases: list[SweepCase], invalid) -> tuple[list, list[int], list]:
+        """The batch cases, their slots in ``cases``, and the output list.
 
-        No case becomes a result: the metrics are computed on the batch's histories
-        (:func:`~smc_mm.batch_metrics.batch_metrics`), equal to ``compute_metrics`` of the
-        case's result bit for bit.
+        A case the scenario refuses (a ConfigError) takes ``invalid(case, exc)`` in its slot.
         """
         batch, slots, out = [], [], [None] * len(cases)
         for j, case in enumerate(cases):
@@ -94,7 +92,17 @@ class SweepContext:
                 batch.append(batch_case(self.scenario, case, self.coordinates))
                 slots.append(j)
             except ConfigError as exc:
-                out[j] = record(self, case, exc)
+                out[j] = invalid(case, exc)
+        return batch, slots, out
+
+    def records(self, cases: list[SweepCase]) -> list[dict]:
+        """The flat record of every case, simulated as one batch.
+
+        No case becomes a result: the metrics are computed on the batch's histories
+        (:func:`~smc_mm.batch_metrics.batch_metrics`), equal to ``compute_metrics`` of the
+        case's result bit for bit.
+        """
+        batch, slots, out = self._batch(cases, lambda case, exc: record(self, case, exc))
         if not batch:
             return out
         p = self.prepared
@@ -111,13 +119,8 @@ class SweepContext:
         ``collect(case, outcome)`` (optional) turns each outcome into what is kept, as soon
         as it is assembled, so a chunk does not hold every time series at once.
         """
-        batch, slots, out = [], [], [None] * len(cases)
-        for j, case in enumerate(cases):
-            try:
-                batch.append(batch_case(self.scenario, case, self.coordinates))
-                slots.append(j)
-            except ConfigError as exc:
-                out[j] = exc if collect is None else collect(case, exc)
+        invalid = (lambda case, exc: exc) if collect is None else collect
+        batch, slots, out = self._batch(cases, invalid)
         if not batch:
             return out
         p = self.prepared
