@@ -25,7 +25,7 @@ def league_section(league: list[dict], confidence: float, draws: int, median: di
     """
     import html
 
-    from ..report_html.tables import _cell, html_table
+    from ..report_html.tables import html_cell, html_table
     from .stats import METRICS
 
     head = ["controller", "law", "failed"]
@@ -38,7 +38,7 @@ def league_section(league: list[dict], confidence: float, draws: int, median: di
         for key in METRICS:
             cells += [r[f"{key}_mean"], r[f"{key}_lo"], r[f"{key}_hi"]]
         cells += [r["failure_rate"], r["failure_rate_lo"], r["failure_rate_hi"]]
-        rows.append("<tr>" + "".join(_cell(c) for c in cells) + "</tr>")
+        rows.append("<tr>" + "".join(html_cell(c) for c in cells) + "</tr>")
     params = ", ".join(f"{k} = {v:.4g}" for k, v in median["params"].items())
     text = (
         f"<section><h2>League: {len(league)} controllers, {draws} draws each</h2>"

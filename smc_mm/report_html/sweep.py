@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .tables import _cell, html_table
+from .tables import html_cell, html_table
 
 __all__ = ["MAX_ROWS", "VALUES_UP_TO", "sweep_section"]
 
@@ -165,7 +165,7 @@ def sweep_section(df, spec, kept: list[dict]) -> dict:
     body = []
     for r in rows:
         attr = f' data-kept="{html.escape(r["case_id"])}"' if r["_kept"] else ""
-        body.append(f"<tr{attr}>" + "".join(_cell(r[k]) for k in hover) + "</tr>")
+        body.append(f"<tr{attr}>" + "".join(html_cell(r[k]) for k in hover) + "</tr>")
     figures = "".join(f'<div class="sweep-plot" id="heat-{h["id"]}"></div>' for h in heat)
     if data["pareto"]:
         figures += '<div id="pareto"></div>'

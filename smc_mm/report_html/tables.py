@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from ..metrics import limit_violations
 
-__all__ = ["case_tables", "html_table"]
+__all__ = ["case_tables", "html_cell", "html_table"]
 
 
 def _fmt(value, digits: int = 4) -> str:
@@ -27,7 +27,14 @@ def _fmt(value, digits: int = 4) -> str:
     return str(value)
 
 
-def _cell(value, cls: str = "", digits: int = 4) -> str:
+def html_cell(value, cls: str = "", digits: int = 4) -> str:
+    """A ``<td>`` of a sortable table: numbers carry their exact value for sorting (``data-v``).
+
+    Args:
+        value: A number, text, list (joined by commas) or None (empty cell).
+        cls: Extra CSS classes (``violated``, ``saturated``).
+        digits: Significant digits shown.
+    """
     num = isinstance(value, (int, float)) and not isinstance(value, bool)
     sort = f' data-v="{value!r}"' if num and math.isfinite(value) else ""
     classes = " ".join(c for c in (cls, "" if num else "text") if c)
@@ -56,14 +63,14 @@ def case_tables(records: Sequence[dict]) -> str:
         violations = limit_violations(r)
         rows.append(
             f'<tr data-case="{i}">'
-            + _cell(r.get("label", f"case {i + 1}"))
-            + _cell(r.get("law", ""))
-            + _cell(_gains(r))
-            + _cell(1e3 * r["ee_rms_error_m"])
-            + _cell(1e3 * r["ee_max_error_m"])
-            + _cell(min(r["saturation_margin"], default=float("nan")))
-            + _cell(len(violations), "violated" if violations else "")
-            + _cell("; ".join(violations), "violated" if violations else "")
+            + html_cell(r.get("label", f"case {i + 1}"))
+            + html_cell(r.get("law", ""))
+            + html_cell(_gains(r))
+            + html_cell(1e3 * r["ee_rms_error_m"])
+            + html_cell(1e3 * r["ee_max_error_m"])
+            + html_cell(min(r["saturation_margin"], default=float("nan")))
+            + html_cell(len(violations), "violated" if violations else "")
+            + html_cell("; ".join(violations), "violated" if violations else "")
             + "</tr>"
         )
         names = r.get("joint_names", [])
@@ -79,15 +86,15 @@ def case_tables(records: Sequence[dict]) -> str:
             sat = col("saturated_fraction", j) > 0
             joints.append(
                 f'<tr data-case="{i}">'
-                + _cell(r.get("label", f"case {i + 1}"))
-                + _cell(name)
-                + _cell(col("chattering_index", j))
-                + _cell(col("saturation_margin", j), "saturated" if sat else "")
-                + _cell(100 * col("saturated_fraction", j), "saturated" if sat else "")
-                + _cell(col("peak_speed_ratio", j), "violated" if above else "")
-                + _cell(col("time_above_velocity_limit_s", j), "violated" if above else "")
-                + _cell(col("position_limit_excursion", j), "violated" if outside else "")
-                + _cell(col("time_outside_position_limits_s", j), "violated" if outside else "")
+                + html_cell(r.get("label", f"case {i + 1}"))
+                + html_cell(name)
+                + html_cell(col("chattering_index", j))
+                + html_cell(col("saturation_margin", j), "saturated" if sat else "")
+                + html_cell(100 * col("saturated_fraction", j), "saturated" if sat else "")
+                + html_cell(col("peak_speed_ratio", j), "violated" if above else "")
+                + html_cell(col("time_above_velocity_limit_s", j), "violated" if above else "")
+                + html_cell(col("position_limit_excursion", j), "violated" if outside else "")
+                + html_cell(col("time_outside_position_limits_s", j), "violated" if outside else "")
                 + "</tr>"
             )
     cases = html_table(
