@@ -35,7 +35,9 @@ so :math:`\dot v_d = \dot v_r \cos e_\theta - v_r \sin e_\theta\, \dot e_\theta 
 and :math:`\dot\omega_d = \dot\omega_r + \dot v_r (K_y e_y + K_\theta \sin e_\theta)
 + v_r (K_y \dot e_y + K_\theta \cos e_\theta\, \dot e_\theta)`, exact.
 
-Plain floats (no numpy): it runs once per control step.
+The formula is written once, in :func:`kanayama_commands` (plain floats): the engine's compiled
+kernels over lanes call it compiled (:mod:`smc_mm.engine.rolling_kernels`), and
+:meth:`KanayamaLaw.commands` runs the same function as plain Python.
 """
 
 from __future__ import annotations
@@ -43,9 +45,36 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .._jit import njit
 from ..errors import ConfigError
 
-__all__ = ["KanayamaLaw"]
+__all__ = ["KanayamaLaw", "kanayama_commands"]
+
+
+@njit
+def kanayama_commands(kx, ky, kt, x, y, c, s, v, w, xr, yr, cr, sr, vr, wr, vr_dot, wr_dot):
+    """Kanayama's commands (v_d, w_d) and their time derivatives (module docs).
+
+    Args are those of :meth:`KanayamaLaw.commands`, after the gains ``kx`` [1/s], ``ky``
+    [1/m^2], ``kt`` [1/m].
+    """
+    dx, dy = xr - x, yr - y
+    ex = c * dx + s * dy
+    ey = -s * dx + c * dy
+    # cos and sin of e_theta = theta_r - theta (only they enter the law: no wrapping needed)
+    cet, set_ = cr * c + sr * s, sr * c - cr * s
+    lat = ky * ey + kt * set_
+    v_d = vr * cet + kx * ex
+    w_d = wr + vr * lat
+    ex_dot = w * ey - v + vr * cet
+    ey_dot = -w * ex + vr * set_
+    et_dot = wr - w
+    v_d_dot = vr_dot * cet - vr * set_ * et_dot + kx * ex_dot
+    w_d_dot = wr_dot + vr_dot * lat + vr * (ky * ey_dot + kt * cet * et_dot)
+    return v_d, w_d, v_d_dot, w_d_dot
+
+
+_COMMANDS = kanayama_commands.py_func  # the plain-Python run of the same function
 
 
 @dataclass(frozen=True)
@@ -93,21 +122,8 @@ class KanayamaLaw:
         Returns:
             ``(v_d, w_d, v_d_dot, w_d_dot)`` [m/s, rad/s, m/s^2, rad/s^2].
         """
-        dx, dy = xr - x, yr - y
-        ex = c * dx + s * dy
-        ey = -s * dx + c * dy
-        # cos and sin of e_theta = theta_r - theta (only they enter the law: no wrapping needed)
-        cet, set_ = cr * c + sr * s, sr * c - cr * s
-        kx, ky, kt = self.kx, self.ky, self.ktheta
-        lat = ky * ey + kt * set_
-        v_d = vr * cet + kx * ex
-        w_d = wr + vr * lat
-        ex_dot = w * ey - v + vr * cet
-        ey_dot = -w * ex + vr * set_
-        et_dot = wr - w
-        v_d_dot = vr_dot * cet - vr * set_ * et_dot + kx * ex_dot
-        w_d_dot = wr_dot + vr_dot * lat + vr * (ky * ey_dot + kt * cet * et_dot)
-        return v_d, w_d, v_d_dot, w_d_dot
+        return _COMMANDS(self.kx, self.ky, self.ktheta, x, y, c, s, v, w, xr, yr, cr, sr, vr, wr,
+                         vr_dot, wr_dot)  # fmt: skip
 
     def describe(self) -> dict:
         """Plain data of the law."""

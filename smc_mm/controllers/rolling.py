@@ -21,7 +21,12 @@ Used by every :class:`~smc_mm.controllers.Controller` whose model has a diff-dri
    :math:`Q = S^T B = I` and :math:`\dot S = 0` (module docs of :mod:`smc_mm.bases.diff_drive`).
    The root entries of the returned torque are 0 (the root is unactuated).
 
-Plain floats per step, as in :mod:`smc_mm.controllers.base`.
+Plain floats per step, as in :mod:`smc_mm.controllers.base`: the reference of the engine's
+kernels over lanes (:mod:`smc_mm.engine.rolling_kernels`: the same steps compiled, every lane in
+one call), and what it runs for models those kernels do not support.  Steps 1 and 2's wheel
+references are one function for both (:func:`~smc_mm.engine.rolling_kernels.wheel_references`,
+run here as plain Python on lists), as is Kanayama's law
+(:func:`~smc_mm.bases.kanayama.kanayama_commands`).
 """
 
 from __future__ import annotations
@@ -32,7 +37,11 @@ from operator import sub as _sub
 import numpy as np
 import pinocchio as pin
 
+from ..engine.rolling_kernels import rolling_table, wheel_references
+
 __all__ = ["RollingFeedback"]
+
+_WHEEL_REFERENCES = wheel_references.py_func  # plain Python on lists (module docs)
 
 
 class RollingFeedback:
@@ -52,14 +61,10 @@ class RollingFeedback:
         self._pin_model, self._pin_data = pin_model, pin_data
         self.nv = model.nv
         self._ir, self._il = proj.wheel_v
-        self._cx, self._cy = (float(x) for x in proj.axle)
-        self._cb, self._sb = math.cos(proj._beta), math.sin(proj._beta)
-        self._R, self._b = proj.radius, proj.half_track
-        self._sr, self._sl = proj.signs
         (self._s0r, self._s0l), (self._s1r, self._s1l), (self._s2r, self._s2l) = proj._sb
-        self._law = proj.law.commands
-        self._kr, self._kl = 1.0 / (self._sr * self._R), 1.0 / (self._sl * self._R)
-        self._centred = self._cx == 0.0 and self._cy == 0.0 and proj._beta == 0.0
+        table, index = rolling_table(model)
+        self.table, self.index = table, index
+        self._table, self._index = table.tolist(), index.tolist()
         # Arm coordinates: (v index, q index) of 1-dof joints, (v index, cos index, sin index) of
         # continuous ones.
         cm = model.coords
@@ -72,6 +77,9 @@ class RollingFeedback:
     def wheel_references(self, ql, vl, zr, zdr, zddr):
         """Wheel-rate references (eta_r, eta_l) and their rates from Kanayama's law [rad/s(^2)].
 
+        :func:`smc_mm.engine.rolling_kernels.wheel_references` run as plain Python on lists
+        (the engine's kernels over lanes run it compiled).
+
         Args:
             ql: Measured configuration (list of nq floats).
             vl: Measured velocity (list of nv floats).
@@ -79,40 +87,7 @@ class RollingFeedback:
             zdr: Their rates.
             zddr: Their accelerations.
         """
-        c, s = ql[2], ql[3]
-        R, b, sr, sl = self._R, self._b, self._sr, self._sl
-        wr_m, wl_m = vl[self._ir], vl[self._il]
-        V = 0.5 * R * (sr * wr_m + sl * wl_m)
-        W = 0.5 * R * (sr * wr_m - sl * wl_m) / b
-        psi_r = zr[2]
-        c0, s0 = math.cos(psi_r), math.sin(psi_r)
-        w_r, a_r = zdr[2], zddr[2]
-        if self._centred:  # axle midpoint at the base origin, forward = base x (the usual case)
-            px, py, pxr, pyr = ql[0], ql[1], zr[0], zr[1]
-            vrx, vry, arx, ary = zdr[0], zdr[1], zddr[0], zddr[1]
-            ch, sh, chr_, shr = c, s, c0, s0
-        else:
-            cx, cy, cb, sb = self._cx, self._cy, self._cb, self._sb
-            rcx, rcy = c0 * cx - s0 * cy, s0 * cx + c0 * cy
-            px, py = ql[0] + c * cx - s * cy, ql[1] + s * cx + c * cy
-            pxr, pyr = zr[0] + rcx, zr[1] + rcy
-            vrx, vry = zdr[0] - w_r * rcy, zdr[1] + w_r * rcx
-            arx = zddr[0] - a_r * rcy - w_r * w_r * rcx
-            ary = zddr[1] + a_r * rcx - w_r * w_r * rcy
-            ch, sh = c * cb - s * sb, s * cb + c * sb
-            chr_, shr = c0 * cb - s0 * sb, s0 * cb + c0 * sb
-        v_r = chr_ * vrx + shr * vry
-        vr_dot = chr_ * arx + shr * ary + w_r * (chr_ * vry - shr * vrx)
-        v_d, w_d, vd_dot, wd_dot = self._law(
-            px, py, ch, sh, V, W, pxr, pyr, chr_, shr, v_r, w_r, vr_dot, a_r
-        )
-        bw, bwd = b * w_d, b * wd_dot
-        return (
-            (v_d + bw) * self._kr,
-            (v_d - bw) * self._kl,
-            (vd_dot + bwd) * self._kr,
-            (vd_dot - bwd) * self._kl,
-        )
+        return _WHEEL_REFERENCES(self._table, self._index, ql, vl, zr, zdr, zddr)
 
     def errors(self, q, v, z_ref, zd_ref, zdd_ref):
         """(e, edot, zdd_d): three lists of nv floats in reduced coordinates (module docs)."""

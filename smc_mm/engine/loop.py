@@ -4,16 +4,26 @@ Per control instant :math:`t_k`, for every active lane (:mod:`smc_mm.engine.kern
 
 1. measured state (noise) and tracking errors on the manifold (:func:`~.kernels.measure`); on a
    differential drive the reduced-coordinate errors of
-   :class:`~smc_mm.controllers.rolling.RollingFeedback` replace them, lane by lane;
+   :mod:`smc_mm.controllers.rolling` replace them (:func:`~.rolling_kernels.rolling_errors`);
 2. the law's kernel per law group (:meth:`smc_mm.laws.Law.step`): u, s and the controller
    state at :math:`t_{k+1}` (zero-order hold);
 3. the tangent acceleration (:func:`~.kernels.tangent`) and the nominal RNEA per model-variant
    group (:mod:`smc_mm.engine.dynamics`): :math:`\tau = \hat M \dot v(u) + \hat h` (Eq. 12);
+   on a differential drive Eq. 12 in reduced coordinates
+   (:func:`~.rolling_kernels.rolling_command`);
 4. the actuator clip of Eq. 23 plus the disturbance (:func:`~.kernels.clip`);
 5. the plant's ABA (WORLD convention) per group and one step on the manifold: semi-implicit
    Euler in one kernel (:func:`~.kernels.advance`), or :func:`smc_mm.integrators.advance`
    (RK4, substeps) with the compiled :func:`~.kernels.integrate`; the runaway check every 16
    steps and at the end, as :func:`smc_mm.simulator.simulate` documents.
+
+On a differential drive the plant is the constrained forward dynamics
+(:func:`~.rolling_kernels.rolling_plant`), and a run of one law under Euler is one compiled call
+(:mod:`.rolling_steps`).  Every diff-drive kernel runs over all lanes in one call wherever the
+compiled dynamics support the models (:func:`~.compiled_dynamics.lane_dynamics`); otherwise
+(mimic joints, models of different structure) the errors and Eq. 12 run lane by lane through
+:class:`~smc_mm.controllers.rolling.RollingFeedback` and Pinocchio's RNEA, and the plant through
+Pinocchio's constrained forward dynamics (:class:`~.dynamics.RollingGroup`).
 
 A lane found running away is dropped from the lockstep at that sample; the others go on.  No
 operation mixes lanes, so a lane's bits do not depend on N or on the lanes around it.
@@ -32,6 +42,14 @@ from . import kernels as kn
 from .compiled_dynamics import LaneDynamics, nominal_lanes
 from .dynamics import DynamicsGroup, groups
 from .layout import layout
+from .rolling_kernels import (
+    RollingLanes,
+    lane_tables,
+    rolling_command,
+    rolling_errors,
+    rolling_lanes,
+)
+from .rolling_steps import run_rolling_steps
 from .steps import run_steps
 
 __all__ = ["EngineRun", "Lane", "run"]
@@ -140,7 +158,7 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         S=np.empty((n, N, nv)), X=[{} for _ in lanes],
     )  # fmt: skip
     cols = (robot.actuated_v_index if rolling else np.arange(nv)).astype(np.int64)
-    feedback = {}
+    feedback, tables = {}, None
     if rolling:
         from ..controllers.rolling import RollingFeedback
 
@@ -148,6 +166,7 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
             known = None if m.passive.is_zero else m.passive
             feedback[key] = RollingFeedback(m, m.model, m.model.createData(), passive=known)
         ref_rows = [R[j].tolist() for j in range(3)]
+        tables = lane_tables([lane.nominal for lane in lanes], nominals)
     euler = config.integrator == "semi_implicit_euler" and config.substeps == 1
     # Passive joint torques: linearly implicit under Euler (smc_mm.engine.dynamics), else explicit.
     implicit_h = config.dt / config.substeps if config.integrator == "semi_implicit_euler" else 0.0
@@ -165,8 +184,18 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         st["nom"] = (
             [] if act[0].law is None else groups([x.nominal for x in act], nominals, threads)
         )
-        st["plant"] = groups([x.plant for x in act], plants, threads, rolling, implicit_h)
+        compiled_plant = (
+            rolling_lanes([x.plant for x in act], plants, implicit_h) if rolling else None
+        )
+        if compiled_plant is not None:
+            st["plant"] = [compiled_plant]
+        else:
+            st["plant"] = groups([x.plant for x in act], plants, threads, rolling, implicit_h)
         st["fb"] = [feedback[x.nominal] for x in act] if rolling else []
+        # a diff drive's compiled errors and Eq. 12 (smc_mm.engine.rolling_kernels), or None
+        st["fg"] = None
+        if rolling and tables is not None:
+            st["fg"] = (np.ascontiguousarray(tables[0][active]), tables[1])
         laws = {}
         for j, x in enumerate(act):
             laws.setdefault(x.law if x.law is not None else ("compute", id(x.compute)), []).append(
@@ -272,11 +301,30 @@ def _substeps(k, T, st, IN, lim, lay, config, out) -> None:
 
 
 def _streamlined(st) -> bool:
-    """True when :func:`_fast` can step these lanes: one law, no rolling base."""
-    if len(st["laws"]) != 1 or st["fb"]:
+    """True when :func:`_fast` can step these lanes: one law; a rolling base compiled."""
+    if len(st["laws"]) != 1:
+        return False
+    if st["fb"] and not _compiled_rolling(st):
         return False
     g = st["laws"][0][1]
     return g.law is not None and isinstance(g.rows, slice)
+
+
+def _compiled_nominal(st) -> bool:
+    """True when the nominal RNEA of every active lane is one compiled call."""
+    nom = st["nom"]
+    return len(nom) == 1 and isinstance(nom[0], LaneDynamics)
+
+
+def _compiled_rolling(st) -> bool:
+    """True when a diff drive's errors, Eq. 12 and plant are all compiled over lanes."""
+    plant = st["plant"]
+    return (
+        st["fg"] is not None
+        and _compiled_nominal(st)
+        and len(plant) == 1
+        and isinstance(plant[0], RollingLanes)
+    )
 
 
 def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
@@ -289,6 +337,18 @@ def _fast(k, st, n, IN, R, lay, cfg, lim, cols, out):
     W, Q, V, Qm, inp = st["W"], st["Q"], st["V"], st["Qm"], st["inp"]
     g = st["laws"][0][1]
     nom, plant = st["nom"], st["plant"]
+    if st["fb"]:  # a diff drive, every kernel compiled (_streamlined): one compiled call
+        FG, ri = st["fg"]
+        compiled(kn.measure)(k, Q, V, Qm, W, IN, inp, R, lay)
+        compiled(rolling_errors)(k, Qm, W, R, FG, ri)
+        Xh = g.Xh if g.Xh is not None else np.empty((0, 0, 0, 0))
+        n_, p_ = nom[0], plant[0]
+        k, bad = compiled(run_rolling_steps)(
+            k, n - 1, compiled(g.law.step), W, g.P, g.X, Xh, g.gids, cfg[0], cols, Qm, lay,
+            n_.ji, n_.G, n_.P, FG, p_.ji, p_.G, p_.P, p_.RG, ri, p_.implicit_h, Q, V, cfg, lim,
+            IN, inp, R, out.TAU, out.S, out.Q, out.V,
+        )  # fmt: skip
+        return k, bad, bad == 0
     if len(nom) == len(plant) == 1 and all(isinstance(x, LaneDynamics) for x in nom + plant):
         # the whole loop in one compiled call (smc_mm.engine.steps): the same kernels
         compiled(kn.measure)(k, Q, V, Qm, W, IN, inp, R, lay)
@@ -358,7 +418,9 @@ def _errors(k, st, IN, R, lay, ref_rows) -> None:
     """Measured state and errors into the work rows (step 1 of the module docs)."""
     W, Qm = st["W"], st["Qm"]
     kn.measure(k, st["Q"], st["V"], Qm, W, IN, st["inp"], R, lay)
-    if ref_rows is not None:
+    if ref_rows is not None and st["fg"] is not None:
+        rolling_errors(k, Qm, W, R, *st["fg"])
+    elif ref_rows is not None:
         zr, zdr, zddr = ref_rows[0][k], ref_rows[1][k], ref_rows[2][k]
         for j, fb in enumerate(st["fb"]):
             e, ed, zdd = fb.errors(Qm[j], W[kn.VM, j], zr, zdr, zddr)
@@ -388,6 +450,10 @@ def _command(k, st, IN, R, lay, cfg, cols, rolling, ref_rows):
             g.law.step(e, ed, zdd, g.P, g.X, h, cols, u, s)
             W[kn.U][r] = u
             W[kn.S][r] = s
+    if rolling and st["fg"] is not None and _compiled_nominal(st):
+        n_ = st["nom"][0]
+        rolling_command(Qm, W, *st["fg"], n_.ji, n_.G, n_.P)
+        return W[kn.TAU]
     if rolling:
         for j, fb in enumerate(st["fb"]):
             W[kn.TAU, j] = fb.inverse_dynamics(Qm[j], W[kn.VM, j], W[kn.U, j].tolist())
