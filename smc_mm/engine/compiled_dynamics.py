@@ -25,9 +25,22 @@ import numpy as np
 
 from .._jit import njit
 from ..robot.passive import accumulate_passive, implicit_passive
+from .block_aba import aba_block
+from .block_rnea import RNEA_ROWS, rnea_block
+from .lane_block import LANES, gather, scatter
 from .rigid_body import WORK_WIDTH, aba_lane, crba_lane, extract, lane_row, rnea_lane, unsupported
 
-__all__ = ["LaneDynamics", "lane_dynamics", "nominal_lanes", "passive_plant_lanes", "plant_lanes"]
+__all__ = [
+    "BLOCK_MIN",
+    "LaneDynamics",
+    "lane_dynamics",
+    "nominal_lanes",
+    "passive_plant_lanes",
+    "plant_lanes",
+]
+
+
+BLOCK_MIN = 16  # the fewest lanes worth a block of LANES (fewer: one lane at a time)
 
 
 @njit
@@ -39,12 +52,33 @@ def _offsets(ji, P):
 
 @njit
 def nominal_lanes(ji, G, P, Q, V, A, out):
-    """Out[n] = RNEA(Q[n], V[n], A[n]) - tau_p(V[n]) for every lane n (see module docs)."""
+    """Out[n] = RNEA(Q[n], V[n], A[n]) - tau_p(V[n]) for every lane n (see module docs).
+
+    Whole blocks of lanes go through the vectorised :func:`~.block_rnea.rnea_block`, the
+    rest (a single run, a short tail) through :func:`~.rigid_body.rnea_lane`: the same bits.
+    """
+    N = Q.shape[0]
+    n0 = 0
+    if N >= BLOCK_MIN:
+        work = np.zeros((ji.shape[0] + 1, RNEA_ROWS, LANES))
+        PT, QT = np.empty((P.shape[1], LANES)), np.empty((Q.shape[1], LANES))
+        VT, AT, TT = (np.empty((V.shape[1], LANES)), np.empty((V.shape[1], LANES)),
+                      np.empty((V.shape[1], LANES)))  # fmt: skip
+        while N - n0 >= BLOCK_MIN:
+            count = min(LANES, N - n0)
+            gather(P, n0, count, PT)
+            gather(Q, n0, count, QT)
+            gather(V, n0, count, VT)
+            gather(A, n0, count, AT)
+            rnea_block(ji, G, PT, QT, VT, AT, TT, work)
+            scatter(TT, n0, count, out)
+            n0 += count
     work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
+    for n in range(n0, N):
+        rnea_lane(ji, G, P[n], Q[n], V[n], A[n], out[n], work)
     base, nv = _offsets(ji, P)
-    for n in range(Q.shape[0]):
+    for n in range(N):
         p = P[n]
-        rnea_lane(ji, G, p, Q[n], V[n], A[n], out[n], work)
         if p[base + 2 * nv + 1] != 0.0:
             accumulate_passive(
                 V[n : n + 1], p[base : base + nv], p[base + nv : base + 2 * nv],
@@ -54,9 +88,29 @@ def nominal_lanes(ji, G, P, Q, V, A, out):
 
 @njit
 def plant_lanes(ji, G, P, h, Q, V, T, out):
-    """Out[n] = ABA(Q[n], V[n], T[n]) for every lane n: lanes without passive dynamics."""
+    """Out[n] = ABA(Q[n], V[n], T[n]) for every lane n: lanes without passive dynamics.
+
+    Whole blocks of lanes go through the vectorised :func:`~.block_aba.aba_block`, the rest
+    through :func:`~.rigid_body.aba_lane`: the same bits.
+    """
+    N = Q.shape[0]
+    n0 = 0
+    if N >= BLOCK_MIN:
+        work = np.zeros((ji.shape[0] + 1, WORK_WIDTH, LANES))
+        PT, QT = np.empty((P.shape[1], LANES)), np.empty((Q.shape[1], LANES))
+        VT, TT, DT = (np.empty((V.shape[1], LANES)), np.empty((V.shape[1], LANES)),
+                      np.empty((V.shape[1], LANES)))  # fmt: skip
+        while N - n0 >= BLOCK_MIN:
+            count = min(LANES, N - n0)
+            gather(P, n0, count, PT)
+            gather(Q, n0, count, QT)
+            gather(V, n0, count, VT)
+            gather(T, n0, count, TT)
+            aba_block(ji, G, PT, QT, VT, TT, DT, work)
+            scatter(DT, n0, count, out)
+            n0 += count
     work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
-    for n in range(Q.shape[0]):
+    for n in range(n0, N):
         aba_lane(ji, G, P[n], Q[n], V[n], T[n], out[n], work)
 
 
