@@ -14,8 +14,10 @@ wheels' slip stay at rounding level over a whole run.  The wheel angles are ordi
 joints of the model, so they are states and turn in the replay.
 
 One class, one step: :meth:`RollingPlantStepper.step` maps (state, held torque, dt) to the next
-state, with the same interface as :class:`~smc_mm.integrators.PlantStepper` (a batched engine may
-call it per case or vectorise :meth:`DiffDriveProjection.acceleration`).
+state, with the same interface as :class:`~smc_mm.integrators.PlantStepper`.  The engine steps
+the same dynamics for every lane of a batch in one compiled call
+(:func:`smc_mm.engine.rolling_kernels.rolling_plant`: CRBA, RNEA and a Cholesky solve of
+:math:`S^T M S`, equal to this KKT solve to 1e-12, ``tests/test_rolling_kernels.py``).
 """
 
 from __future__ import annotations

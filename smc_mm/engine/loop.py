@@ -165,8 +165,9 @@ def run(robot, lanes, reference, actuators, config, plants, nominals, threads=1)
         for key, m in nominals.items():
             known = None if m.passive.is_zero else m.passive
             feedback[key] = RollingFeedback(m, m.model, m.model.createData(), passive=known)
-        ref_rows = [R[j].tolist() for j in range(3)]
         tables = lane_tables([lane.nominal for lane in lanes], nominals)
+        # the reference as floats for the per-lane fallback only (1.2 us a step to convert)
+        ref_rows = [R[j].tolist() for j in range(3)] if tables is None else ()
     euler = config.integrator == "semi_implicit_euler" and config.substeps == 1
     # Passive joint torques: linearly implicit under Euler (smc_mm.engine.dynamics), else explicit.
     implicit_h = config.dt / config.substeps if config.integrator == "semi_implicit_euler" else 0.0
