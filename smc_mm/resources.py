@@ -10,6 +10,7 @@ as ``package://example-robot-data/robots/...``, as their own URDFs name their me
 
 from __future__ import annotations
 
+import os
 import sys
 from functools import lru_cache
 from importlib import metadata, resources
@@ -91,9 +92,28 @@ def packaged_reference(path: str | Path) -> str:
     """``"package://smc_mm/<rel>"`` for a file inside the installed package, else the absolute path.
 
     Result files store this, so a result made from a packaged URDF rebuilds its robot on
-    another machine or from another install.
+    another machine or from another install.  Answers are cached per (path, working folder):
+    every result of a batch describes its robot, and resolving the package roots cost about
+    0.5 ms a call.
     """
-    path = Path(path).resolve()
+    path = os.fspath(path)
+    return _reference(path, "" if os.path.isabs(path) else os.getcwd())
+
+
+@lru_cache(maxsize=256)
+def _reference(path: str, cwd: str) -> str:  # noqa: ARG001 (cwd: part of the cache key)
+    resolved = Path(path).resolve()
+    for prefix, root in _roots():
+        try:
+            return prefix + resolved.relative_to(root).as_posix()
+        except ValueError:
+            continue
+    return str(resolved)
+
+
+@lru_cache(maxsize=1)
+def _roots() -> tuple[tuple[str, Path], ...]:
+    """(prefix, resolved folder) of every package a reference can be relative to."""
     roots = [
         ("package://smc_mm/urdf/", _urdf_dir().resolve()),
         ("package://smc_mm/", _data_path().resolve()),
@@ -101,12 +121,7 @@ def packaged_reference(path: str | Path) -> str:
     erd = _find_erd()
     if erd is not None:
         roots.append((_ERD_PREFIX, erd.resolve()))
-    for prefix, root in roots:
-        try:
-            return prefix + path.relative_to(root).as_posix()
-        except ValueError:
-            continue
-    return str(path)
+    return tuple(roots)
 
 
 def resolve_packaged(spec: str, base_dir: Path | None = None) -> Path:
