@@ -119,52 +119,94 @@ class FuzzySmcGains(LawGains):
 
 
 @njit
-def _grade(shape, width, x, r, n, a):
-    """Membership of x (clipped to [-r, r]) in set a of n on [-r, r]."""
-    d = 2.0 * r / (n - 1.0)
+def _memberships(shape, width, x, r, k, mu):
+    """mu[a] = membership of x (clipped to [-r, r]) in set a of k on [-r, r]; returns their sum.
+
+    A triangular set farther than one spacing from x gets 0 without the division (the
+    rounded |x - c_a| / spacing is at least 1 then, so the formula gives 0 too).
+    """
+    d = 2.0 * r / (k - 1.0)
     xc = r if x > r else (-r if x < -r else x)
-    z = (xc - (-r + a * d)) / d
-    if shape == 0.0:
-        m = 1.0 - abs(z)
-        return m if m > 0.0 else 0.0
-    z = z / width
-    return math.exp(-0.5 * z * z)
+    total = 0.0
+    for a in range(k):
+        p = xc - (-r + a * d)
+        if shape == 0.0:
+            if abs(p) >= d:
+                m = 0.0
+            else:
+                m = 1.0 - abs(p / d)
+                m = m if m > 0.0 else 0.0
+        else:
+            z = p / d
+            z = z / width
+            m = math.exp(-0.5 * z * z)
+        mu[a] = m
+        total += m
+    return total
+
+
+@njit
+def _in_box(Xn, tmax):
+    """Whether every weight of a lane (n_rules, nv) lies in its box (so is finite), none -0."""
+    bad = 0
+    for r in range(Xn.shape[0]):
+        for c in range(Xn.shape[1]):
+            x = Xn[r, c]
+            bad += (not abs(x) <= tmax[c]) | ((x == 0.0) & (math.copysign(1.0, x) < 0.0))
+    return bad == 0
 
 
 @njit
 def _step(e, ed, zdd, P, X, h, cols, u, s):
+    r"""Kernel (see module docs).
+
+    With triangular sets at most two sets of each input have a non-zero grade, so most rules
+    have :math:`\xi_{ab} = 0`; their terms are skipped when that cannot change a bit: the
+    skipped products are exactly +-0 (finite weights, finite :math:`1/\sum\sum` and
+    adaptation step) and a sum that starts at +0 never becomes -0, so adding them changes
+    nothing; the skipped weights' Euler step adds +-0 to a weight inside the box that is not
+    -0, and the projection keeps it.  Otherwise (Gaussian sets, a non-finite value, a weight
+    outside the box or -0) every rule is evaluated.
+    """
     ne = int(P[0, 10, 0])
     nd = int(P[0, 11, 0])
     mu = np.empty(ne)
     nu = np.empty(nd)
     for n in range(e.shape[0]):
         clear_outputs(u, s, n)
+        clean = -1  # lane n's weights in their box and not -0: unknown yet
         for c in cols:
             lam = P[n, 0, c]
             shape = P[n, 8, c]
             width = P[n, 9, c]
-            se = 0.0
-            for a in range(ne):
-                mu[a] = _grade(shape, width, e[n, c], P[n, 6, c], ne, a)
-                se += mu[a]
-            sd = 0.0
-            for b in range(nd):
-                nu[b] = _grade(shape, width, ed[n, c], P[n, 7, c], nd, b)
-                sd += nu[b]
+            se = _memberships(shape, width, e[n, c], P[n, 6, c], ne, mu)
+            sd = _memberships(shape, width, ed[n, c], P[n, 7, c], nd, nu)
             inv = 1.0 / (se * sd)
             si = ed[n, c] + lam * e[n, c]
             s[n, c] = si
+            g = h * P[n, 4, c] * si * inv
+            tmax = P[n, 5, c]
+            sparse = shape == 0.0 and inv - inv == 0.0 and g - g == 0.0
+            if sparse and clean < 0:
+                clean = 1 if _in_box(X[n], P[n, 5]) else 0
+            sparse = sparse and clean == 1
             fhat = 0.0
             for a in range(ne):
+                if sparse and mu[a] == 0.0:
+                    continue
                 for b in range(nd):
+                    if sparse and nu[b] == 0.0:
+                        continue
                     fhat += X[n, a * nd + b, c] * (mu[a] * nu[b] * inv)
             u[n, c] = (
                 zdd[n, c] - lam * ed[n, c] - fhat - P[n, 1, c] * phi(P[n, 3, c], si * P[n, 2, c])
             )
-            g = h * P[n, 4, c] * si * inv
-            tmax = P[n, 5, c]
             for a in range(ne):
+                if sparse and mu[a] == 0.0:
+                    continue
                 for b in range(nd):
+                    if sparse and nu[b] == 0.0:
+                        continue
                     r = a * nd + b
                     th = X[n, r, c] + g * (mu[a] * nu[b])
                     X[n, r, c] = tmax if th > tmax else (-tmax if th < -tmax else th)
