@@ -109,7 +109,7 @@ def _models(tmp_path, kind):
 def test_plant_equals_the_kkt_solve_and_keeps_the_rolling(tmp_path, kind, implicit_h):
     """Compiled S^T M S nu_dot = S^T (f - h) equals Pinocchio's constrained dynamics, A a = 0."""
     models = _models(tmp_path, kind)
-    keys = [0, 1, 1, 0, 1]
+    keys = [0, 1, 1, 0, 1] * 7 + [1, 0]  # 37: a block of lanes (vectorised RNEA) and a tail
     rng = np.random.default_rng(11)
     Q, V = _states(models[0], rng, len(keys))
     T = rng.normal(0.0, 5.0, V.shape)  # root entries too: a disturbance the constraint projects

@@ -14,14 +14,15 @@ lane's operations depend on its own rows only, so its bits do not depend on N:
   RNEA per lane (:func:`~.compiled_dynamics.nominal_lanes`, the nominal's known passive torque
   subtracted), then the root forces carried to the wheels by :math:`S_b^T` and zeroed.
 - :func:`rolling_plant`: the constrained forward dynamics
-  :math:`S^T (M + hC) S\,\dot\nu = S^T(f - h(q, v))`, :math:`\dot v = S\dot\nu`, with
-  :math:`f` the applied force plus the plant's passive torque :math:`\tau_p(v)`, :math:`M` from
-  the compiled CRBA, :math:`h` from the compiled RNEA at zero acceleration (gravity included) and
-  a Cholesky solve of the :math:`(n_v - 3)`-square reduced inertia; the linearly implicit
-  passive term :math:`hC` only under the semi-implicit Euler step (``h`` > 0) on a lane with
-  passive dynamics (:mod:`.dynamics`).  It equals Pinocchio's KKT solve
-  ``forwardDynamics(q, v, f, A, 0)``: :math:`A S = 0` and :math:`S` spans the null space of
-  :math:`A`.
+  :math:`S^T (M + hC) S\,\dot\nu = S^T(f + \tau_p(v) - h(q, v))`, :math:`\dot v =
+  S\dot\nu`, with :math:`f` the applied force and :math:`\tau_p` the plant's passive torque,
+  :math:`M` from the compiled CRBA, :math:`h - \tau_p` from the compiled RNEA at zero
+  acceleration (gravity included; :func:`~.compiled_dynamics.nominal_lanes`, vectorised over
+  blocks of lanes) and a Cholesky solve of the :math:`(n_v - 3)`-square reduced inertia; the
+  linearly implicit passive term :math:`hC` only under the semi-implicit Euler step (``h`` > 0)
+  on a lane with passive dynamics (:mod:`.dynamics`).  It equals Pinocchio's KKT solve
+  ``forwardDynamics(q, v, f + tau_p, A, 0)``: :math:`A S = 0` and :math:`S` spans the null
+  space of :math:`A`.
 
 Packed arguments (:func:`rolling_table`):
 
@@ -42,10 +43,9 @@ import numpy as np
 
 from .._jit import njit
 from ..bases.kanayama import kanayama_commands
-from ..robot.passive import accumulate_passive
 from .compiled_dynamics import lane_dynamics, nominal_lanes
 from .kernels import ED, TAU, VM, ZDD, A, E, U
-from .rigid_body import WORK_WIDTH, crba_lane, rnea_lane
+from .rigid_body import WORK_WIDTH, crba_lane
 
 __all__ = [
     "TABLE_WIDTH",
@@ -204,16 +204,18 @@ def rolling_plant(ji, G, P, RG, ri, h, Q, V, T, out):
     v_s, flag); ``h`` > 0: the plant step of the linearly implicit passive term (module docs).
     """
     nb = ji.shape[0]
-    nv = V.shape[1]
+    N, nv = V.shape
     nr = nv - 3
     ir = ri[0] - 3
     il = ri[1] - 3
     base = P.shape[1] - 2 * nv - 2
+    # h(q, v) - tau_p(v) of every lane: RNEA at zero acceleration (gravity included), in
+    # blocks of lanes where there are enough (smc_mm.engine.compiled_dynamics)
+    bias = np.empty((N, nv))
+    nominal_lanes(ji, G, P, Q, V, np.zeros((N, nv)), bias)
     work = np.empty((nb + 1, WORK_WIDTH))
     M = np.empty((nv, nv))
-    f = np.empty((1, nv))
-    zero = np.zeros(nv)
-    bias = np.empty(nv)
+    f = np.empty(nv)
     S = np.zeros((nv, nr))
     MS = np.empty((nv, nr))
     K = np.empty((nr, nr))
@@ -231,22 +233,13 @@ def rolling_plant(ji, G, P, RG, ri, h, Q, V, T, out):
         S[2, ir] = g[_S2R]
         S[2, il] = g[_S2L]
         for i in range(nv):
-            f[0, i] = T[n, i]
-        passive = p[base + 2 * nv + 1] != 0.0
-        if passive:
-            accumulate_passive(
-                V[n : n + 1], p[base : base + nv], p[base + nv : base + 2 * nv],
-                p[base + 2 * nv], 1.0, f,
-            )  # fmt: skip
-        rnea_lane(ji, G, p, Q[n], V[n], zero, bias, work)  # h(q, v), gravity included
+            f[i] = T[n, i] - bias[n, i]  # f + tau_p - h
         crba_lane(ji, G, p, Q[n], M, work)
-        if passive and h > 0.0:  # + h C(v), C = diag(b + F / v_s sech^2(v / v_s))
+        if p[base + 2 * nv + 1] != 0.0 and h > 0.0:  # + h C(v), C = diag(b + F/v_s sech^2(v/v_s))
             vs = p[base + 2 * nv]
             for i in range(nv):
                 th = math.tanh(V[n, i] / vs)
                 M[i, i] += h * (p[base + i] + p[base + nv + i] / vs * (1.0 - th * th))
-        for i in range(nv):
-            f[0, i] -= bias[i]
         for i in range(nv):  # MS = M S, K = S^T M S, y = S^T (f - h)
             for j in range(nr):
                 s = 0.0
@@ -261,7 +254,7 @@ def rolling_plant(ji, G, P, RG, ri, h, Q, V, T, out):
                 K[i, j] = s
             s = 0.0
             for m in range(nv):
-                s += S[m, i] * f[0, m]
+                s += S[m, i] * f[m]
             y[i] = s
         for j in range(nr):  # K = L L^T, L in the lower triangle
             s = K[j, j]
