@@ -74,8 +74,8 @@ def test_a_block_equals_pinocchio_on_each_lane(model):
     count = LANES - 5  # a short block: its last 5 columns are padding
     models, P, Q, V, A, T = _variants(model, count, seed=1)
     ji, G = rb.extract(model)
-    PT, QT = np.empty((P.shape[1], LANES)), np.empty((Q.shape[1], LANES))
-    VT, AT, TT, DT = (np.empty((model.nv, LANES)) for _ in range(4))
+    PT, QT = np.empty(P.shape[1] * LANES), np.empty(Q.shape[1] * LANES)
+    VT, AT, TT, DT = (np.empty(model.nv * LANES) for _ in range(4))
     for src, blk in ((P, PT), (Q, QT), (V, VT), (A, AT), (T, TT)):
         gather(src, 0, count, blk)
     nb = ji.shape[0]
@@ -86,9 +86,13 @@ def test_a_block_equals_pinocchio_on_each_lane(model):
     for j, m in enumerate(models):
         d = m.createData()
         truth = pin.rnea(m, d, Q[j], V[j], A[j])
-        assert np.abs(tau[:, j] - truth).max() <= 1e-10 * max(1.0, np.abs(truth).max())
+        assert np.abs(tau.reshape(-1, LANES)[:, j] - truth).max() <= 1e-10 * max(
+            1.0, np.abs(truth).max()
+        )
         truth = pin.aba(m, d, Q[j], V[j], T[j])
-        assert np.abs(DT[:, j] - truth).max() <= 1e-10 * max(1.0, np.abs(truth).max())
+        assert np.abs(DT.reshape(-1, LANES)[:, j] - truth).max() <= 1e-10 * max(
+            1.0, np.abs(truth).max()
+        )
 
 
 @pytest.mark.parametrize("n", [1, BLOCK_MIN - 1, BLOCK_MIN, LANES, LANES + BLOCK_MIN - 1, 77])

@@ -15,6 +15,7 @@ import numpy as np
 from .._jit import njit
 from .lane_block import (
     LANES,
+    L,
     cross_force,
     cross_motion,
     force_to_parent,
@@ -22,6 +23,7 @@ from .lane_block import (
     joint_motion,
     motion_in_child,
     placements,
+    row,
 )
 from .rigid_body import INERTIA_WIDTH
 
@@ -31,46 +33,45 @@ RNEA_ROWS = 30  # per body: X 0:12, v 12:18, a 18:24, f 24:30 (rows of LANES)
 
 
 def rnea_scratch(nb: int) -> np.ndarray:
-    """The scratch of :func:`rnea_block` for nb bodies: (nb + 1, RNEA_ROWS, LANES)."""
-    return np.zeros((nb + 1, RNEA_ROWS, LANES))
+    """The scratch of :func:`rnea_block` for nb bodies: (nb + 1, RNEA_ROWS * LANES)."""
+    return np.zeros((nb + 1, RNEA_ROWS * LANES))
 
 
 @njit
 def rnea_block(ji, G, PT, QT, VT, AT, TT, work):
-    """TT[:, j] = M(q_j) a_j + h(q_j, v_j) for the block's lanes j (columns; see module docs).
+    """TT[i L + j] = (M(q_j) a_j + h(q_j, v_j))_i for the block's lanes j (see module docs).
 
-    ``work`` (nb + 1, RNEA_ROWS, LANES) scratch; its last body row holds the root's zero
+    ``work`` (nb + 1, RNEA_ROWS L) scratch; its last body row holds the root's zero
     velocity, -g and two joint motions.
     """
-    nl = TT.shape[1]  # the block's lanes
+    nl = L  # the block's lanes
     nb = ji.shape[0]
     t = work[nb]
-    zero = t[0:6]
-    gacc = t[6:12]
-    vj = t[12:18]
-    aj = t[18:24]
-    cs = t[24:26]
-    placements(ji, G, QT, work, cs)
+    zero = t[0 : 6 * L]
+    gacc = t[6 * L : 12 * L]
+    vj = t[12 * L : 18 * L]
+    aj = t[18 * L : 24 * L]
+    placements(ji, G, QT, work, t[24 * L : 26 * L])
     for r in range(6):
         g = -G[nb, r]
         for j in range(nl):
-            zero[r, j] = 0.0
-            gacc[r, j] = g
+            zero[r * L + j] = 0.0
+            gacc[r * L + j] = g
     for b in range(nb):
         iv = ji[b, 3]
         nj = ji[b, 4]
         par = ji[b, 1]
-        vel = work[b, 12:18]
-        acc = work[b, 18:24]
-        frc = work[b, 24:30]
+        Xb = work[b]
+        vel = Xb[12 * L : 18 * L]
+        acc = Xb[18 * L : 24 * L]
+        frc = Xb[24 * L : 30 * L]
         joint_motion(G, b, nj, VT, iv, vj)
         joint_motion(G, b, nj, AT, iv, aj)
-        motion_in_child(work[b], zero if par < 0 else work[par, 12:18], vel)
-        motion_in_child(work[b], gacc if par < 0 else work[par, 18:24], acc)
-        for r in range(6):
-            for j in range(nl):
-                vel[r, j] += vj[r, j]
-                acc[r, j] += aj[r, j]
+        motion_in_child(Xb, zero if par < 0 else work[par, 12 * L : 18 * L], vel)
+        motion_in_child(Xb, gacc if par < 0 else work[par, 18 * L : 24 * L], acc)
+        for i in range(6 * L):
+            vel[i] += vj[i]
+            acc[i] += aj[i]
         cross_motion(vel, vj, acc)
         inertia_times(PT, b, acc, frc)
         inertia_times(PT, b, vel, aj)
@@ -78,22 +79,22 @@ def rnea_block(ji, G, PT, QT, VT, AT, TT, work):
     arm = INERTIA_WIDTH * nb
     for b in range(nb - 1, -1, -1):
         iv = ji[b, 3]
-        frc = work[b, 24:30]
+        frc = work[b, 24 * L : 30 * L]
         for c in range(ji[b, 4]):
-            out = TT[iv + c]
-            alpha = PT[arm + iv + c]
-            a = AT[iv + c]
+            out = row(TT, iv + c)
+            alpha = row(PT, arm + iv + c)
+            a = row(AT, iv + c)
             g0, g1, g2 = G[b, 12 + c], G[b, 15 + c], G[b, 18 + c]
             g3, g4, g5 = G[b, 21 + c], G[b, 24 + c], G[b, 27 + c]
             for j in range(nl):
                 s = 0.0
-                s += g0 * frc[0, j]
-                s += g1 * frc[1, j]
-                s += g2 * frc[2, j]
-                s += g3 * frc[3, j]
-                s += g4 * frc[4, j]
-                s += g5 * frc[5, j]
+                s += g0 * frc[j]
+                s += g1 * frc[L + j]
+                s += g2 * frc[2 * L + j]
+                s += g3 * frc[3 * L + j]
+                s += g4 * frc[4 * L + j]
+                s += g5 * frc[5 * L + j]
                 out[j] = s + alpha[j] * a[j]
         par = ji[b, 1]
         if par >= 0:
-            force_to_parent(work[b], frc, work[par, 24:30])
+            force_to_parent(work[b], frc, work[par, 24 * L : 30 * L])

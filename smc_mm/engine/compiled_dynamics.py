@@ -60,10 +60,10 @@ def nominal_lanes(ji, G, P, Q, V, A, out):
     N = Q.shape[0]
     n0 = 0
     if N >= BLOCK_MIN:
-        work = np.zeros((ji.shape[0] + 1, RNEA_ROWS, LANES))
-        PT, QT = np.empty((P.shape[1], LANES)), np.empty((Q.shape[1], LANES))
-        VT, AT, TT = (np.empty((V.shape[1], LANES)), np.empty((V.shape[1], LANES)),
-                      np.empty((V.shape[1], LANES)))  # fmt: skip
+        work = np.zeros((ji.shape[0] + 1, RNEA_ROWS * LANES))
+        PT, QT = np.empty(P.shape[1] * LANES), np.empty(Q.shape[1] * LANES)
+        VT, AT, TT = (np.empty(V.shape[1] * LANES), np.empty(V.shape[1] * LANES),
+                      np.empty(V.shape[1] * LANES))  # fmt: skip
         while N - n0 >= BLOCK_MIN:
             count = min(LANES, N - n0)
             gather(P, n0, count, PT)
@@ -96,10 +96,10 @@ def plant_lanes(ji, G, P, h, Q, V, T, out):
     N = Q.shape[0]
     n0 = 0
     if N >= BLOCK_MIN:
-        work = np.zeros((ji.shape[0] + 1, WORK_WIDTH, LANES))
-        PT, QT = np.empty((P.shape[1], LANES)), np.empty((Q.shape[1], LANES))
-        VT, TT, DT = (np.empty((V.shape[1], LANES)), np.empty((V.shape[1], LANES)),
-                      np.empty((V.shape[1], LANES)))  # fmt: skip
+        work = np.zeros((ji.shape[0] + 1, WORK_WIDTH * LANES))
+        PT, QT = np.empty(P.shape[1] * LANES), np.empty(Q.shape[1] * LANES)
+        VT, TT, DT = (np.empty(V.shape[1] * LANES), np.empty(V.shape[1] * LANES),
+                      np.empty(V.shape[1] * LANES))  # fmt: skip
         while N - n0 >= BLOCK_MIN:
             count = min(LANES, N - n0)
             gather(P, n0, count, PT)
