@@ -16,9 +16,15 @@ from test_rigid_body import _zoo
 from smc_mm.engine import rigid_body as rb
 from smc_mm.engine.block_aba import aba_block, aba_scratch
 from smc_mm.engine.block_rnea import rnea_block, rnea_scratch
-from smc_mm.engine.compiled_dynamics import BLOCK_MIN, nominal_lanes, plant_lanes
+from smc_mm.engine.compiled_dynamics import (
+    BLOCK_MIN,
+    nominal_lanes,
+    passive_plant_lanes,
+    plant_lanes,
+)
 from smc_mm.engine.lane_block import LANES, gather
 from smc_mm.robot import RobotModel
+from smc_mm.robot.passive import accumulate_passive, implicit_passive
 
 
 def _planar_inside() -> pin.Model:
@@ -129,3 +135,35 @@ def test_a_lane_keeps_its_bits_at_any_place_in_any_batch():
         plant_lanes(ji, G, X[0], 0.0, X[1], X[2], X[4], acc)
         assert np.array_equal(tau[place], alone_tau[0]), place
         assert np.array_equal(acc[place], alone_acc[0]), place
+
+
+def test_passive_lanes_through_blocks_keep_the_lane_bits():
+    """With damping and friction on some lanes (N = 40: a block and a tail), the nominal and the
+    implicit plant equal the per-lane composition: RNEA - tau_p; (M + hC)^-1 M ABA(tau + tau_p)."""
+    model = _zoo(pin.JointModelPlanar())
+    n, nv, h = 40, model.nv, 1e-3
+    _, P, Q, V, A, T = _variants(model, n, seed=12)
+    rng = np.random.default_rng(13)
+    base = P.shape[1] - 2 * nv - 2
+    for i in range(0, n, 3):  # every third lane has passive dynamics of its own
+        P[i, base : base + 2 * nv] = rng.uniform(0.0, 2.0, size=2 * nv)
+        P[i, base + 2 * nv :] = (0.05, 1.0)
+    ji, G = rb.extract(model)
+    tau, acc = np.empty_like(V), np.empty_like(V)
+    nominal_lanes(ji, G, P, Q, V, A, tau)
+    passive_plant_lanes(ji, G, P, h, Q, V, T, acc)
+    work, M = rb.scratch(ji), np.empty((nv, nv))
+    for i in range(n):
+        p = P[i]
+        b, F, vs = p[base : base + nv], p[base + nv : base + 2 * nv], p[base + 2 * nv]
+        one, f = np.empty((1, nv)), T[i : i + 1].copy()
+        rb.rnea_lane(ji, G, p, Q[i], V[i], A[i], one[0], work)
+        if p[-1]:
+            accumulate_passive(V[i : i + 1], b, F, vs, -1.0, one)
+            accumulate_passive(V[i : i + 1], b, F, vs, 1.0, f)
+        assert np.array_equal(one[0], tau[i]), i
+        rb.aba_lane(ji, G, p, Q[i], V[i], f[0], one[0], work)
+        if p[-1]:
+            rb.crba_lane(ji, G, p, Q[i], M, work)
+            implicit_passive(M, one[0], V[i], b, F, vs, h, one[0])
+        assert np.array_equal(one[0], acc[i]), i

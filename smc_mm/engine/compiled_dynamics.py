@@ -119,27 +119,33 @@ def passive_plant_lanes(ji, G, P, h, Q, V, T, out):
     """Out[n] = the plant's acceleration under applied forces T[n], every lane (module docs).
 
     A kernel of its own (with CRBA and the implicit solve) so that a run whose lanes have no
-    passive dynamics never compiles it.
+    passive dynamics never compiles it.  The forces with the passive torque added go through
+    :func:`plant_lanes` (blocks of lanes where N allows); CRBA and the implicit solve run per
+    lane.
     """
-    work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
     base, nv = _offsets(ji, P)
-    f = np.empty((1, nv))
-    M = np.empty((nv, nv))
-    for n in range(Q.shape[0]):
+    N = Q.shape[0]
+    f = np.empty((N, nv))
+    for n in range(N):
         p = P[n]
-        if p[base + 2 * nv + 1] == 0.0:
-            aba_lane(ji, G, p, Q[n], V[n], T[n], out[n], work)
-            continue
-        b = p[base : base + nv]
-        F = p[base + nv : base + 2 * nv]
-        vs = p[base + 2 * nv]
         for i in range(nv):
-            f[0, i] = T[n, i]
-        accumulate_passive(V[n : n + 1], b, F, vs, 1.0, f)
-        aba_lane(ji, G, p, Q[n], V[n], f[0], out[n], work)
-        if h > 0.0:
+            f[n, i] = T[n, i]
+        if p[base + 2 * nv + 1] != 0.0:
+            b = p[base : base + nv]
+            F = p[base + nv : base + 2 * nv]
+            accumulate_passive(V[n : n + 1], b, F, p[base + 2 * nv], 1.0, f[n : n + 1])
+    plant_lanes(ji, G, P, h, Q, V, f, out)
+    if h <= 0.0:
+        return
+    work = np.empty((ji.shape[0] + 1, WORK_WIDTH))
+    M = np.empty((nv, nv))
+    for n in range(N):
+        p = P[n]
+        if p[base + 2 * nv + 1] != 0.0:
+            b = p[base : base + nv]
+            F = p[base + nv : base + 2 * nv]
             crba_lane(ji, G, p, Q[n], M, work)
-            implicit_passive(M, out[n], V[n], b, F, vs, h, out[n])
+            implicit_passive(M, out[n], V[n], b, F, p[base + 2 * nv], h, out[n])
 
 
 def _row(robot) -> np.ndarray:
