@@ -9,11 +9,13 @@ case's last bits would depend on its place in the batch.  Without it every lane 
 libm function, so a lane's numbers do not depend on N.
 
 numba itself is imported on the first call of a kernel, not when smc_mm is imported: a process
-that never simulates (``smc-mm --help``, a refused scenario, a replay) does not pay its import
-time.  Until then a kernel is a :class:`LazyKernel`; its first call compiles it (or loads it
-from the cache), first resolving the kernels it calls through its module's globals, and puts the
-numba dispatcher in place of itself in its module; :func:`compiled` gives the dispatcher, for a
-loop that calls a kernel many times.
+that never simulates (``smc-mm --help``, a refused scenario) does not pay its import time
+(reading a result file does: its end-effector positions are checked against the compiled
+frame kinematics, :mod:`smc_mm.robot.batch_kinematics`).  Until then a kernel is a
+:class:`LazyKernel`; its first call compiles it (or loads it from the cache), first resolving
+the kernels it calls through its module's globals, and puts the numba dispatcher in place of
+itself in its module; :func:`compiled` gives the dispatcher, for a loop that calls a kernel many
+times.
 """
 
 from __future__ import annotations
