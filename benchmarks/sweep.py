@@ -2,7 +2,7 @@
 
 Usage: python benchmarks/sweep.py [--duration 2] [--small 64] [--big 512] [--workers 2]
                                   [--robots paper tiago diff_drive] [--profile]
-                                  [--cases 10000] [--dask]
+                                  [--cases 10000] [--dask | --compare-dask R]
 
 Every sweep runs as the command a user types, ``smc-mm sweep FILE --out DIR --workers 2
 --no-figures --no-report --quiet``, in a fresh temporary folder, on a (lambda, k) grid of the
@@ -29,6 +29,11 @@ and with ``--dask`` the same on ``--dask local`` (two single-threaded worker pro
 printing each wall time and the peak resident memory of the whole process tree (the command
 and every worker it started): RSS summed over the processes (shared pages counted once per
 process, an upper bound) and PSS (shared pages split between their processes).
+``--compare-dask R`` runs the map R times each way, alternating ``--workers`` and ``--dask
+local`` so both see the same load, with the load average before each run, and prints the
+median walls, their ratio and the median ratio of the R side-by-side pairs (issue 16: within
+10 %).  ``--robots`` with no name skips the marginal-cost rows:
+``python benchmarks/sweep.py --robots --cases 2025 --compare-dask 3``.
 """
 
 from __future__ import annotations
@@ -223,6 +228,15 @@ def profile(tmp: Path, duration: float) -> None:
         print(f"  {name:<56} {s:8.3f} s {s / n * 1e6:8.3f} us/case-step")
 
 
+def dask_ratio(workers: list[float], dask: list[float]) -> str:
+    """The --dask local / --workers lines: median walls, their ratio, the median pair ratio."""
+    w, d = statistics.median(workers), statistics.median(dask)
+    pairs = statistics.median(b / a for a, b in zip(workers, dask))
+    return (f"  median of {len(workers)}: --workers {w:.1f} s, --dask local {d:.1f} s\n"
+            f"  --dask local / --workers: {d / w:.3f} (medians), {pairs:.3f} (median of the "
+            f"{len(workers)} side-by-side pairs; target <= 1.10)")  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=2.0)
@@ -232,7 +246,10 @@ def main() -> None:
     ap.add_argument("--robots", nargs="*", default=list(ROBOTS), choices=list(ROBOTS))
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--cases", type=int, default=None)
-    ap.add_argument("--dask", action="store_true")
+    ap.add_argument("--dask", action="store_true", help="also run the map on --dask local")
+    ap.add_argument("--compare-dask", type=int, default=0, metavar="R",
+                    help="run the map R times on --workers and --dask local, alternating; "
+                    "print the medians and their ratio")  # fmt: skip
     args = ap.parse_args()
     print(f"load average at start: {os.getloadavg()[0]:.2f}, {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory() as td:
@@ -254,15 +271,19 @@ def main() -> None:
             path = tmp / "map.toml"
             path.write_text(sweep_text("paper", side, side, 10.0, '["best", "worst"]'), "utf-8")
             print(f"\nthe paper's {side * side}-case 10 s (lambda, k) map, end to end:")
-            runs = [("--workers", str(args.workers))] + ([("--dask", "local")] if args.dask else [])
-            walls = {}
-            for i, opt in enumerate(runs):
-                wall, rss, pss = run_cli(path, tmp / f"map{i}", *opt)
-                walls[opt[0]] = wall
-                print(f"  {' '.join(opt):<14} wall {wall:7.1f} s  peak resident {rss:5.0f} MB "
-                      f"(RSS summed over processes; PSS {pss:5.0f} MB)", flush=True)  # fmt: skip
-            if args.dask:
-                print(f"  --dask local / --workers: {walls['--dask'] / walls['--workers']:.3f}")
+            dask = args.dask or args.compare_dask > 0
+            runs = [("--workers", str(args.workers))] + ([("--dask", "local")] if dask else [])
+            walls: dict[str, list[float]] = {opt[0]: [] for opt in runs}
+            for r in range(max(1, args.compare_dask)):
+                for i, opt in enumerate(runs):
+                    load = os.getloadavg()[0]
+                    wall, rss, pss = run_cli(path, tmp / f"map{r}_{i}", *opt)
+                    walls[opt[0]].append(wall)
+                    print(f"  {' '.join(opt):<14} wall {wall:7.1f} s  peak resident {rss:5.0f} MB "
+                          f"(RSS summed over processes; PSS {pss:5.0f} MB)  load {load:.2f}",
+                          flush=True)  # fmt: skip
+            if dask:
+                print(dask_ratio(walls["--workers"], walls["--dask"]))
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

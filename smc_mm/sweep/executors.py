@@ -28,6 +28,14 @@ Done = Callable[[int, list, float], None]
 #: Seconds to wait for a Dask scheduler before giving up.
 DASK_CONNECT_TIMEOUT_S = 3.0
 
+#: Dask settings of the ``--dask local`` cluster.  Dask's nanny starts every worker with
+#: ``MALLOC_TRIM_THRESHOLD_=65536`` (``distributed.nanny.pre-spawn-environ``), and glibc then
+#: stops raising its mmap threshold as large blocks are freed: every large array of a chunk
+#: (a history is MBs) was then a fresh ``mmap`` whose pages fault in again and are zeroed by
+#: the kernel, about 20 times the page faults of a ``--workers`` process and 20 % more CPU
+#: per chunk.  The workers keep glibc's own (dynamic) thresholds, as ``--workers`` has them.
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
 
 class Embedded:
     """Run chunks one after another in this process."""
@@ -144,7 +152,10 @@ class DaskExecutor:
         import dask
 
         timeout = f"{DASK_CONNECT_TIMEOUT_S}s"
-        with dask.config.set({"distributed.comm.timeouts.connect": timeout}):
+        config = {"distributed.comm.timeouts.connect": timeout}
+        if self.address == "local":
+            config |= LOCAL_CLUSTER_CONFIG  # read by each nanny as the cluster starts
+        with dask.config.set(config):
             try:
                 if self.address == "local":
                     self.cluster = LocalCluster(
@@ -152,6 +163,9 @@ class DaskExecutor:
                         threads_per_worker=1,
                         processes=True,
                         dashboard_address=None,
+                        # no dashboard, and its HTTP routes on a free port of this host:
+                        # Dask's default 8787, taken, printed a warning to stderr.
+                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                         silence_logs=50,
                         preload=[dask_preload(os.getpid())],  # workers end with this process
                     )
