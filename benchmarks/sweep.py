@@ -30,10 +30,11 @@ printing each wall time and the peak resident memory of the whole process tree (
 and every worker it started): RSS summed over the processes (shared pages counted once per
 process, an upper bound) and PSS (shared pages split between their processes).
 ``--compare-dask R`` runs the map R times each way, alternating ``--workers`` and ``--dask
-local`` so both see the same load, with the load average before each run, and prints the
-median walls, their ratio and the median ratio of the R side-by-side pairs (issue 16: within
-10 %).  ``--robots`` with no name skips the marginal-cost rows:
-``python benchmarks/sweep.py --robots --cases 2025 --compare-dask 3``.
+local`` in ABBA order so both see the same load, with the load average before each run and
+the CPU time of each run's process tree, and prints the median walls and CPU times, their
+ratios and the median ratio of the R side-by-side pairs (issue 16: within 10 %).
+``--robots`` with no name skips the marginal-cost rows:
+``python benchmarks/sweep.py --robots --cases 2025 --compare-dask 4``.
 """
 
 from __future__ import annotations
@@ -107,10 +108,17 @@ def _tree(root: int) -> list[int]:
     return out
 
 
-def run_cli(path: Path, out: Path, *args: str) -> tuple[float, float, float]:
-    """Run ``smc-mm sweep path --out out *args``; (wall [s], peak tree RSS, PSS [MB])."""
+def run_cli(path: Path, out: Path, *args: str) -> tuple[float, float, float, float]:
+    """Run ``smc-mm sweep path --out out *args``; (wall [s], peak tree RSS, PSS [MB], CPU [s]).
+
+    CPU: user + system time of the command and every process it started and waited for
+    (``RUSAGE_CHILDREN``), which the machine's other load changes far less than the wall.
+    """
+    import resource
+
     exe = str(Path(sys.executable).parent / "smc-mm")
     env = {**os.environ, "MPLBACKEND": "Agg"}
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     cmd = [exe, "sweep", str(path), "--out", str(out), "--quiet", *args]
     proc = subprocess.Popen(
@@ -129,10 +137,12 @@ def run_cli(path: Path, out: Path, *args: str) -> tuple[float, float, float]:
     th.start()
     _, err = proc.communicate()
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     th.join()
     if proc.returncode != 0:
         raise SystemExit(f"smc-mm sweep failed: {err.strip()}")
-    return wall, peak[0] / 1024, peak[1] / 1024
+    cpu = r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime
+    return wall, peak[0] / 1024, peak[1] / 1024, cpu
 
 
 def single_step_us(path: Path) -> float:
@@ -159,7 +169,7 @@ def marginal(robot: str, args, tmp: Path) -> tuple[float, float, float, float]:
     for n in (args.small, args.big):
         path = tmp / f"{robot}_{n}.toml"
         path.write_text(sweep_text(robot, n // K_VALUES, K_VALUES, args.duration), "utf-8")
-        walls[n], _, _ = run_cli(path, tmp / f"{robot}_{n}", "--workers", str(args.workers),
+        walls[n], *_ = run_cli(path, tmp / f"{robot}_{n}", "--workers", str(args.workers),
                               "--no-figures", "--no-report")  # fmt: skip
     single = single_step_us(tmp / f"{robot}_{args.small}.toml")
     cost = (walls[args.big] - walls[args.small]) / ((args.big - args.small) * steps) * 1e6
@@ -228,12 +238,12 @@ def profile(tmp: Path, duration: float) -> None:
         print(f"  {name:<56} {s:8.3f} s {s / n * 1e6:8.3f} us/case-step")
 
 
-def dask_ratio(workers: list[float], dask: list[float]) -> str:
-    """The --dask local / --workers lines: median walls, their ratio, the median pair ratio."""
+def dask_ratio(workers: list[float], dask: list[float], what: str) -> str:
+    """The --dask local / --workers lines of ``what``: medians, their ratio, median pair ratio."""
     w, d = statistics.median(workers), statistics.median(dask)
     pairs = statistics.median(b / a for a, b in zip(workers, dask))
-    return (f"  median of {len(workers)}: --workers {w:.1f} s, --dask local {d:.1f} s\n"
-            f"  --dask local / --workers: {d / w:.3f} (medians), {pairs:.3f} (median of the "
+    return (f"  {what}, median of {len(workers)}: --workers {w:.1f} s, --dask local {d:.1f} s; "
+            f"--dask local / --workers {d / w:.3f} (medians), {pairs:.3f} (median of the "
             f"{len(workers)} side-by-side pairs; target <= 1.10)")  # fmt: skip
 
 
@@ -274,16 +284,21 @@ def main() -> None:
             dask = args.dask or args.compare_dask > 0
             runs = [("--workers", str(args.workers))] + ([("--dask", "local")] if dask else [])
             walls: dict[str, list[float]] = {opt[0]: [] for opt in runs}
+            cpus: dict[str, list[float]] = {opt[0]: [] for opt in runs}
             for r in range(max(1, args.compare_dask)):
-                for i, opt in enumerate(runs):
+                # ABBA order (workers, dask; dask, workers; ...): a load that drifts up or
+                # down during the run does not favour whichever executor always ran first
+                for i, opt in enumerate(runs if r % 2 == 0 else runs[::-1]):
                     load = os.getloadavg()[0]
-                    wall, rss, pss = run_cli(path, tmp / f"map{r}_{i}", *opt)
+                    wall, rss, pss, cpu = run_cli(path, tmp / f"map{r}_{i}", *opt)
                     walls[opt[0]].append(wall)
-                    print(f"  {' '.join(opt):<14} wall {wall:7.1f} s  peak resident {rss:5.0f} MB "
-                          f"(RSS summed over processes; PSS {pss:5.0f} MB)  load {load:.2f}",
-                          flush=True)  # fmt: skip
+                    cpus[opt[0]].append(cpu)
+                    print(f"  {' '.join(opt):<14} wall {wall:7.1f} s  CPU {cpu:6.1f} s  peak "
+                          f"resident {rss:5.0f} MB (RSS summed over processes; PSS {pss:5.0f} MB)"
+                          f"  load {load:.2f}", flush=True)  # fmt: skip
             if dask:
-                print(dask_ratio(walls["--workers"], walls["--dask"]))
+                print(dask_ratio(walls["--workers"], walls["--dask"], "wall"))
+                print(dask_ratio(cpus["--workers"], cpus["--dask"], "CPU"))
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

@@ -105,3 +105,47 @@ def test_local_cluster_starts_quietly_with_port_8787_taken(capfd):
     assert said == []
     err = capfd.readouterr().err
     assert "8787" not in err and "Warning" not in err, err
+
+
+def test_a_sweep_stops_its_dask_workers_before_it_assembles_the_table(tmp_path, monkeypatch):
+    """The LocalCluster's worker processes are gone when the table is built (memory freed).
+
+    They used to live, idle, through the table, figures and report (about 280 MB each).
+    """
+    import importlib
+
+    import psutil
+    from sweep_files import TINY_SWEEP, paper_body, write
+
+    from smc_mm import load_scenario
+
+    run_module = importlib.import_module("smc_mm.sweep.run")
+    scenario = load_scenario(write(tmp_path, paper_body() + TINY_SWEEP))
+    ex = DaskExecutor("local")
+    pids: list[int] = []
+    run_chunks = ex.run
+
+    def run(payload, chunks, done):
+        pids.extend(ex.client.run(os.getpid).values())
+        run_chunks(payload, chunks, done)
+
+    def living() -> list[int]:
+        return [
+            p
+            for p in pids
+            if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE
+        ]
+
+    alive_at_table: list[int] = []
+    build_table = run_module.build_table
+
+    def build(*args, **kwargs):
+        alive_at_table.extend(living())
+        return build_table(*args, **kwargs)
+
+    ex.run = run
+    monkeypatch.setattr(run_module, "build_table", build)
+    run_sweep_ = run_module.run_sweep
+    run_sweep_(scenario, tmp_path / "out", executor=ex, figures=False, quiet=True, report=False)
+    assert len(pids) == 2
+    assert alive_at_table == []

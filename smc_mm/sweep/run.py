@@ -200,6 +200,10 @@ def _run(scenario, store, template, sizes, work_marker, adopt, executor, keep, f
         finally:
             progress.close()
         run_s = time.perf_counter() - t_run
+        # The workers end before the table is assembled, as --workers' pool does at the end of
+        # its run: a LocalCluster's idle workers held about 280 MB each (more on long runs)
+        # through the table, figures and report.  close() again below does nothing.
+        executor.close()
         with folder as tmp:
             store.copy_into(tmp, len(sizes))
             records = store.records(sizes, cases_of, rules)
