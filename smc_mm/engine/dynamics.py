@@ -13,7 +13,8 @@ lanes with different masses cannot share a call), and ``pin.rnea`` / ``pin.aba``
 alone.  ABA always runs in Pinocchio's WORLD convention (the one its parallel ABA uses), so a
 lane's floating-point operations do not depend on the group it lands in; ``pin.rnea`` and the
 parallel RNEA run the same algorithm.  A differential drive's plant is the constrained forward
-dynamics, lane by lane (:class:`RollingGroup`).
+dynamics: compiled over lanes (:mod:`.rolling_kernels`) where the compiled dynamics run its
+models, otherwise lane by lane here (:class:`RollingGroup`).
 
 Passive joint dynamics (:mod:`smc_mm.robot.passive`) belong to a model variant too: a group
 whose model has them adds :math:`\tau_p(v)` to the applied force before ABA (the plant) and
