@@ -64,6 +64,35 @@ def test_wheels_with_crossed_axes_are_refused(tmp_path):
     assert "'wheel_left_joint' about [1.0, 0.0, 0.0]" in _one_line(info)
 
 
+@pytest.mark.parametrize("joint_type", ["continuous", "revolute"])
+def test_a_wheel_axis_along_minus_y_is_the_frame_flipped_wheel(tmp_path, joint_type):
+    """``<axis xyz="0 -1 0"/>`` (an unaligned joint in Pinocchio) is read, not a crash.
+
+    Independent truth: turning the wheel's frame by pi about z maps its axis +y to -y, so that
+    URDF describes the same wheel; both must give roll sign -1 and the same S and A.
+    """
+    limit = '<limit effort="20.0" velocity="20.0"/>'
+    parents = '\n    <parent link="base_link"/>\n    <child link="wheel_left"/>\n'
+    block = f"{LEFT}{parents}{LEFT_AXIS}\n    {limit}"
+    assert block in DD_URDF.read_text()
+
+    def urdf(name, rpy, axis):
+        text = block.replace('rpy="0 0 0"', f'rpy="{rpy}"').replace("0 1 0", axis)
+        if joint_type == "revolute":
+            text = text.replace("continuous", "revolute").replace(
+                limit, '<limit lower="-1e6" upper="1e6" effort="20.0" velocity="20.0"/>'
+            )
+        path = tmp_path / name
+        path.write_text(DD_URDF.read_text().replace(block, text))
+        return RobotModel(path, "diff_drive").rolling
+
+    a = urdf("axis.urdf", "0 0 0", "0 -1 0")
+    b = urdf("flipped.urdf", "0 0 3.141592653589793", "0 1 0")
+    assert a.signs == b.signs == (1.0, -1.0)
+    np.testing.assert_allclose(a.S, b.S, atol=1e-12)
+    np.testing.assert_allclose(a.A, b.A, atol=1e-12)
+
+
 def test_vertical_wheel_axes_are_refused(tmp_path):
     """Parallel but vertical axes (wheels lying flat) are not a differential drive."""
     path = _variant(

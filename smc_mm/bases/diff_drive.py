@@ -75,7 +75,12 @@ def _joint_axis(model, jid: int) -> np.ndarray:
     elif kind.startswith("JointModelR") and kind[-1] in _AXES and len(kind) == 12:
         local = np.array(_AXES[kind[-1]])
     elif kind in ("JointModelRevoluteUnaligned", "JointModelRevoluteUnboundedUnaligned"):
-        local = np.asarray(joint.extract().axis, dtype=float)
+        # the angular part of the motion subspace S: the unbounded joint's binding has no .axis
+        import pinocchio as pin
+
+        data = joint.createData()
+        joint.calc(data, pin.neutral(model))
+        local = np.asarray(data.S, dtype=float).reshape(6, -1)[3:6, 0]
     else:
         raise ConfigError(
             f"wheel joint {name!r} is a {kind}; a wheel must be {' or '.join(_WHEEL_KINDS)}"
