@@ -15,7 +15,9 @@ On the paper robot (packaged paper scenario, 2 s at 1 kHz), for each batch size 
 
 Each kernel is called ``--steps`` times from one compiled loop (no Python dispatch per call:
 the figure is the kernel's own cost, as inside ``run_steps``); each figure is the median of
-``--repeat`` such loops, divided by steps x N.  Timing only; nothing is checked here.
+``--repeat`` such loops, divided by steps x N, in process CPU time (``time.process_time``: on
+a shared machine the other processes' load moves wall time far more than the kernels' cost).
+Timing only; nothing is checked here.
 """
 
 from __future__ import annotations
@@ -89,13 +91,13 @@ def capture(p, sim, cases):
 
 
 def timed(fn, repeat):
-    """Median wall seconds of ``repeat`` calls of fn()."""
+    """Median CPU seconds of ``repeat`` calls of fn()."""
     fn()
     walls = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        walls.append(time.perf_counter() - t0)
+        walls.append(time.process_time() - t0)
     return statistics.median(walls)
 
 
