@@ -16,6 +16,10 @@ frame kinematics, :mod:`smc_mm.robot.batch_kinematics`).  Until then a kernel is
 the kernels it calls through its module's globals, and puts the numba dispatcher in place of
 itself in its module; :func:`compiled` gives the dispatcher, for a loop that calls a kernel many
 times.
+
+The on-disk cache is checked against every kernel file of the package, not only the kernel's own
+file (:mod:`smc_mm._jit_cache`): a kernel compiles its callees and the constants it reads into
+itself, so numba's per-file check alone kept a stale kernel after a callee's file changed.
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ class LazyKernel:
         if self._dispatcher is None:
             import numba
 
+            _stamp_package(self.py_func.__code__.co_filename)
             g = self.py_func.__globals__
             for name in self.py_func.__code__.co_names:  # the kernels this one calls, first
                 value = g.get(name)
@@ -64,6 +69,15 @@ class LazyKernel:
 
     def __call__(self, *args, **kwargs):
         return self.compiled()(*args, **kwargs)
+
+
+def _stamp_package(module_file: str) -> None:
+    """Cache entries of this kernel's package checked against all its kernel files (_jit_cache)."""
+    try:
+        from . import _jit_cache
+    except (ImportError, AttributeError):  # a numba whose cache internals differ: per-file stamps
+        return
+    _jit_cache.install(module_file)
 
 
 def compiled(kernel):
