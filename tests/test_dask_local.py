@@ -149,3 +149,28 @@ def test_a_sweep_stops_its_dask_workers_before_it_assembles_the_table(tmp_path, 
     run_sweep_(scenario, tmp_path / "out", executor=ex, figures=False, quiet=True, report=False)
     assert len(pids) == 2
     assert alive_at_table == []
+
+
+def test_local_workers_run_without_the_dashboard_services(cluster):
+    """Profiler off, event-loop tick and monitors slowed: the settings reach both workers.
+
+    Each woke a worker every 10-100 ms (2.3 % of a core per second of wall time together).
+    """
+
+    def settings(dask_worker):
+        import dask
+
+        return {
+            "profile": dask.config.get("distributed.worker.profile.enabled"),
+            "tick": dask.config.get("distributed.admin.tick.interval"),
+            "callbacks": {k: pc.callback_time for k, pc in dask_worker.periodic_callbacks.items()},
+        }
+
+    for got in cluster.client.run(settings).values():
+        assert got["profile"] is False and got["tick"] == "1s", got
+        # these periodic callbacks of a worker fire at most once a second (times in ms);
+        # the heartbeat's own pace is Dask's (it adapts to the cluster)
+        calls = got["callbacks"]
+        slow = ("tick", "monitor", "memory_monitor")
+        assert all(calls[k] >= 1000 for k in slow), calls
+        assert all(calls.get(k, 1000) >= 1000 for k in ("profile", "profile-cycle")), calls

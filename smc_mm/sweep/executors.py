@@ -28,13 +28,26 @@ Done = Callable[[int, list, float], None]
 #: Seconds to wait for a Dask scheduler before giving up.
 DASK_CONNECT_TIMEOUT_S = 3.0
 
-#: Dask settings of the ``--dask local`` cluster.  Dask's nanny starts every worker with
-#: ``MALLOC_TRIM_THRESHOLD_=65536`` (``distributed.nanny.pre-spawn-environ``), and glibc then
-#: stops raising its mmap threshold as large blocks are freed: every large array of a chunk
-#: (a history is MBs) was then a fresh ``mmap`` whose pages fault in again and are zeroed by
-#: the kernel, about 20 times the page faults of a ``--workers`` process and 20 % more CPU
-#: per chunk.  The workers keep glibc's own (dynamic) thresholds, as ``--workers`` has them.
-LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+#: Dask settings of the ``--dask local`` cluster (two workers beside the sweep on its cores).
+#:
+#: - Dask's nanny starts every worker with ``MALLOC_TRIM_THRESHOLD_=65536``
+#:   (``distributed.nanny.pre-spawn-environ``), and glibc then stops raising its mmap
+#:   threshold as large blocks are freed: every large array of a chunk (a history is MBs)
+#:   was a fresh ``mmap`` whose pages fault in again, about 20 times the page faults of a
+#:   ``--workers`` process and 20 % more CPU per chunk.  The workers keep glibc's own
+#:   (dynamic) thresholds, as ``--workers`` has them.
+#: - The services that feed a dashboard (none here) or time the event loop woke each worker
+#:   every 10-100 ms: the statistical profiler (10 ms), the event-loop tick (20 ms), the
+#:   system monitor (0.5 s) and the memory monitor (0.1 s) cost each worker 2.3 % of a core
+#:   per second of wall time (0.3 % with these settings), a share that grows with the load
+#:   as the chunks' own share of the cores shrinks.  Memory is still watched, every second.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class Embedded:
