@@ -17,6 +17,13 @@ Per lane, with its row's passive dynamics :math:`\tau_p(v) = -b v - F\tanh(v / v
   :mod:`.dynamics`).
 
 A lane without passive dynamics skips both terms (its row's flag is 0).
+
+From :data:`BLOCK_MIN` lanes on, RNEA and ABA run over blocks of
+:data:`~.lane_block.LANES` lanes (:mod:`.block_rnea`, :mod:`.block_aba`: the lanes innermost,
+so the arithmetic vectorises over them), a short block padded with copies of its first lane;
+fewer lanes (a single run, a short tail) run the per-lane kernels.  Both perform the same
+operations per lane in the same order, so a lane's bits do not depend on which one ran it.
+CRBA and the implicit passive solve stay per lane.
 """
 
 from __future__ import annotations
