@@ -10,7 +10,8 @@ robot's example scenario (examples/paper_gain_map.toml, tiago_arc.toml,
 paper_diffdrive_scurve.toml) at ``--duration`` seconds, 1 kHz, default chunk size.
 Per robot it prints, measured side by side in this one run:
 
-- one ``simulate()`` per control step (median of 5 runs of the scenario's own case) [us];
+- one ``simulate()`` per control step (median of 22 runs of the scenario's own case, 11 before
+  and 11 after the sweeps) [us];
 - the marginal cost of one case-step of the sweep, with start-up costs (interpreter and
   worker start, imports, models, the IK, kernel compilation) removed by differencing two
   sweep sizes: ``(wall(big) - wall(small)) / ((big - small) * steps)`` [us];
@@ -145,8 +146,13 @@ def run_cli(path: Path, out: Path, *args: str) -> tuple[float, float, float, flo
     return wall, peak[0] / 1024, peak[1] / 1024, cpu
 
 
-def single_step_us(path: Path) -> float:
-    """One simulate() of the scenario's own case: median of 5, per control step [us]."""
+def single_step_us(path: Path, repeat: int = 11) -> list[float]:
+    """``repeat`` simulate() runs of the scenario's own case, each per control step [us].
+
+    A 2 s run lasts about 10 ms: a single run timed right after a sweep's worker processes
+    exit is slowed by their teardown, so :func:`marginal` times these before and after its
+    sweeps and takes the median of both sets.
+    """
     from smc_mm.runner import prepare, run_case
     from smc_mm.scenario import load_scenario
 
@@ -155,23 +161,30 @@ def single_step_us(path: Path) -> float:
     case = scenario.case_list()[0]
     run_case(scenario, case, p)  # kernels compiled
     times = []
-    for _ in range(5):
+    for _ in range(repeat):
         t0 = time.perf_counter()
         run_case(scenario, case, p)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) / (scenario.simulation.n_steps + 1) * 1e6
+        times.append((time.perf_counter() - t0) / (scenario.simulation.n_steps + 1) * 1e6)
+    return times
 
 
 def marginal(robot: str, args, tmp: Path) -> tuple[float, float, float, float]:
-    """(single us/step, marginal us/case-step, wall small, wall big) for ``robot``."""
+    """(single us/step, marginal us/case-step, wall small, wall big) for ``robot``.
+
+    The single-run figure is the median of :func:`single_step_us` runs before and after the
+    two sweeps (side by side with them, in this process).
+    """
     steps = int(round(args.duration * 1000)) + 1
     walls = {}
-    for n in (args.small, args.big):
-        path = tmp / f"{robot}_{n}.toml"
+    paths = {n: tmp / f"{robot}_{n}.toml" for n in (args.small, args.big)}
+    for n, path in paths.items():
         path.write_text(sweep_text(robot, n // K_VALUES, K_VALUES, args.duration), "utf-8")
+    singles = single_step_us(paths[args.small])
+    for n, path in paths.items():
         walls[n], *_ = run_cli(path, tmp / f"{robot}_{n}", "--workers", str(args.workers),
                               "--no-figures", "--no-report")  # fmt: skip
-    single = single_step_us(tmp / f"{robot}_{args.small}.toml")
+    time.sleep(1.0)  # the workers' teardown
+    single = statistics.median(singles + single_step_us(paths[args.small]))
     cost = (walls[args.big] - walls[args.small]) / ((args.big - args.small) * steps) * 1e6
     return single, cost, walls[args.small], walls[args.big]
 
