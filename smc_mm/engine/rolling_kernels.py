@@ -42,6 +42,7 @@ import math
 import numpy as np
 
 from .._jit import njit
+from .._linalg import cholesky_solve
 from ..bases.kanayama import kanayama_commands
 from .compiled_dynamics import lane_dynamics, nominal_lanes
 from .kernels import ED, TAU, VM, ZDD, A, E, U
@@ -256,27 +257,7 @@ def rolling_plant(ji, G, P, RG, ri, h, Q, V, T, out):
             for m in range(nv):
                 s += S[m, i] * f[m]
             y[i] = s
-        for j in range(nr):  # K = L L^T, L in the lower triangle
-            s = K[j, j]
-            for m in range(j):
-                s -= K[j, m] * K[j, m]
-            d = math.sqrt(s)
-            K[j, j] = d
-            for i in range(j + 1, nr):
-                s = K[i, j]
-                for m in range(j):
-                    s -= K[i, m] * K[j, m]
-                K[i, j] = s / d
-        for i in range(nr):
-            s = y[i]
-            for m in range(i):
-                s -= K[i, m] * y[m]
-            y[i] = s / K[i, i]
-        for i in range(nr - 1, -1, -1):
-            s = y[i]
-            for m in range(i + 1, nr):
-                s -= K[m, i] * x[m]
-            x[i] = s / K[i, i]
+        cholesky_solve(K, nr, y, x)
         for i in range(nv):
             s = 0.0
             for j in range(nr):

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import njit
+from .._linalg import cholesky_solve
 from ..errors import ConfigError
 
 __all__ = [
@@ -123,27 +124,7 @@ def implicit_passive(Mu, a, v, b, F, vs, h, out):  # pragma: no cover - compiled
     for i in range(n):
         th = math.tanh(v[i] / vs)
         K[i, i] += h * (b[i] + F[i] / vs * (1.0 - th * th))
-    for j in range(n):  # K = L L^T, L in the lower triangle
-        s = K[j, j]
-        for k in range(j):
-            s -= K[j, k] * K[j, k]
-        d = math.sqrt(s)
-        K[j, j] = d
-        for i in range(j + 1, n):
-            s = K[i, j]
-            for k in range(j):
-                s -= K[i, k] * K[j, k]
-            K[i, j] = s / d
-    for i in range(n):
-        s = y[i]
-        for k in range(i):
-            s -= K[i, k] * y[k]
-        y[i] = s / K[i, i]
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, n):
-            s -= K[k, i] * out[k]
-        out[i] = s / K[i, i]
+    cholesky_solve(K, n, y, out)
 
 
 def passive_torque(V, damping, friction, friction_speed: float, out=None) -> np.ndarray:
