@@ -28,6 +28,7 @@ from .lane_block import (
     joint_motion,
     motion_in_child,
     placements,
+    root_motions,
     row,
 )
 from .rigid_body import INERTIA_WIDTH, WORK_WIDTH
@@ -45,18 +46,13 @@ def aba_scratch(nb: int) -> np.ndarray:
 @njit
 def aba_block(ji, G, PT, QT, VT, TT, DT, work):
     """DT[i L + j] = (M(q_j)^-1 (tau_j - h(q_j, v_j)))_i, the block's lanes j (module docs)."""
-    nl = L  # the block's lanes
     nb = ji.shape[0]
     t = work[nb]
     vj = t[0 : 6 * L]
     zero = t[12 * L : 18 * L]
     gacc = t[18 * L : 24 * L]
     placements(ji, G, QT, work, t[6 * L : 8 * L])
-    for r in range(6):
-        g = -G[nb, r]
-        for j in range(nl):
-            zero[r * L + j] = 0.0
-            gacc[r * L + j] = g
+    root_motions(G, nb, zero, gacc)
     for b in range(nb):
         Xb = work[b]
         par = ji[b, 1]

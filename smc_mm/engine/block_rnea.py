@@ -23,6 +23,7 @@ from .lane_block import (
     joint_motion,
     motion_in_child,
     placements,
+    root_motions,
     row,
 )
 from .rigid_body import INERTIA_WIDTH
@@ -52,11 +53,7 @@ def rnea_block(ji, G, PT, QT, VT, AT, TT, work):
     vj = t[12 * L : 18 * L]
     aj = t[18 * L : 24 * L]
     placements(ji, G, QT, work, t[24 * L : 26 * L])
-    for r in range(6):
-        g = -G[nb, r]
-        for j in range(nl):
-            zero[r * L + j] = 0.0
-            gacc[r * L + j] = g
+    root_motions(G, nb, zero, gacc)
     for b in range(nb):
         iv = ji[b, 3]
         nj = ji[b, 4]

@@ -41,6 +41,7 @@ __all__ = [
     "joint_motion",
     "motion_in_child",
     "placements",
+    "root_motions",
     "row",
     "scatter",
 ]
@@ -144,6 +145,16 @@ def placements(ji, G, QT, work, cs):
                 Xb[9 * L + j] = g0 + (a00 * px + a01 * py + a02 * 0.0)
                 Xb[10 * L + j] = g1 + (a10 * px + a11 * py + a12 * 0.0)
                 Xb[11 * L + j] = g2 + (a20 * px + a21 * py + a22 * 0.0)
+
+
+@njit
+def root_motions(G, nb, zero, gacc):
+    """The world's motions seen by root bodies, every lane: zero velocity and a_0 = -g."""
+    for r in range(6):
+        g = -G[nb, r]
+        for j in range(L):
+            zero[r * L + j] = 0.0
+            gacc[r * L + j] = g
 
 
 @njit(inline="always")
