@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 
@@ -86,10 +87,20 @@ def signals_as_exceptions() -> Iterator[None]:
         _RECEIVED.append(int(signum))
         raise Interrupted(signum)
 
+    hook = sys.unraisablehook
+
+    def quiet(info):
+        # Interrupted raised in a finalizer: Python would print its traceback and go on; the
+        # signal is recorded in _RECEIVED, and the command reports it in its one error line.
+        if not isinstance(info.exc_value, Interrupted):
+            hook(info)
+
     previous = {s: signal.signal(s, handler) for s in HANDLED_SIGNALS}
+    sys.unraisablehook = quiet
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         for s, old in previous.items():
             signal.signal(s, old if old is not None else signal.SIG_DFL)
 
